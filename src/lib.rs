@@ -1,0 +1,10 @@
+//! synapse: a toolchain for a small neuro-symbolic preference language.
+//!
+//! The stages, in pipeline order, each in its own module:
+//! `source` (texts) → `syntax` (logos lexer, lalrpop parser, AST with spans) →
+//! `check` (name resolution, type and unit checking) → `holes` (numbering and typing of
+//! holes) → `ir` (inlined, pixel-vectorised DAG) → `eval` over `scene` feature fields /
+//! partial evaluation into `solve` (MaxSMT) → `explain`.
+
+pub mod diagnostics;
+pub mod source;

@@ -1,0 +1,404 @@
+//! The logos lexer: `.syn` text → tokens with byte spans, comments kept aside.
+//!
+//! Comments are not tokens for the parser, but the formatter needs them, so
+//! [`lex`] returns them separately as [`Comment`]s. Lexical mistakes are reported as
+//! diagnostics and the offending bytes skipped, so that one file reports everything.
+//!
+//! The lexer also bounds how deeply a program can nest (brackets, `not`, `if`, unary
+//! minus): every later stage walks the tree recursively, and a hostile file with a
+//! million `(` must get a diagnostic, not a stack overflow.
+
+use logos::Logos;
+use std::fmt;
+
+use crate::diagnostics::{codes, Diagnostic};
+use crate::source::FileId;
+
+/// Deepest nesting a single definition may have. Real programs stay below ten.
+pub const MAX_NESTING: usize = 128;
+
+#[derive(Logos, Debug, Clone, PartialEq)]
+#[logos(skip r"[ \t\r\n\f]+")]
+pub enum Tok {
+    #[token("import")]
+    Import,
+    #[token("domain")]
+    Domain,
+    #[token("objects")]
+    Objects,
+    #[token("terrains")]
+    Terrains,
+    #[token("concept")]
+    Concept,
+    #[token("builtin")]
+    Builtin,
+    #[token("preference")]
+    Preference,
+    #[token("when")]
+    When,
+    #[token("otherwise")]
+    Otherwise,
+    #[token("and")]
+    And,
+    #[token("or")]
+    Or,
+    #[token("not")]
+    Not,
+    #[token("if")]
+    If,
+    #[token("then")]
+    Then,
+    #[token("else")]
+    Else,
+    #[token("in")]
+    In,
+    #[token("learned")]
+    Learned,
+    #[token("from")]
+    From,
+    #[token("optimal")]
+    Optimal,
+    #[token("true")]
+    True,
+    #[token("false")]
+    False,
+    #[token("inf")]
+    Inf,
+
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*", |lex| lex.slice().to_string())]
+    Ident(String),
+    /// `?name` or `?` (anonymous); the payload is the name without `?`.
+    #[regex(r"\?[A-Za-z0-9_]*", |lex| lex.slice()[1..].to_string())]
+    Hole(String),
+    #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| lex.slice().to_string())]
+    Number(String),
+    #[regex(r#""([^"\\\n]|\\.)*""#, |lex| { let s = lex.slice(); s[1..s.len()-1].to_string() })]
+    Str(String),
+
+    #[token("(")]
+    LParen,
+    #[token(")")]
+    RParen,
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[token(",")]
+    Comma,
+    #[token(":")]
+    Colon,
+    #[token("->")]
+    Arrow,
+    #[token("|")]
+    Pipe,
+    #[token("..")]
+    DotDot,
+    #[token("<")]
+    Lt,
+    #[token("<=")]
+    Le,
+    #[token(">")]
+    Gt,
+    #[token(">=")]
+    Ge,
+    #[token("==")]
+    EqEq,
+    #[token("!=")]
+    Ne,
+    #[token("=")]
+    Assign,
+    #[token("+")]
+    Plus,
+    #[token("-")]
+    Minus,
+    #[token("*")]
+    Star,
+    #[token("/")]
+    Slash,
+
+    #[regex(r"//[^\n]*", allow_greedy = true)]
+    Comment,
+}
+
+impl fmt::Display for Tok {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            Tok::Ident(name) => return write!(f, "name `{name}`"),
+            Tok::Hole(name) => return write!(f, "hole `?{name}`"),
+            Tok::Number(n) => return write!(f, "number `{n}`"),
+            Tok::Str(s) => return write!(f, "string \"{s}\""),
+            Tok::Comment => "comment",
+            other => return write!(f, "`{}`", other.text()),
+        };
+        f.write_str(s)
+    }
+}
+
+impl Tok {
+    /// The token's source text, for fixed tokens.
+    pub fn text(&self) -> &'static str {
+        match self {
+            Tok::Import => "import",
+            Tok::Domain => "domain",
+            Tok::Objects => "objects",
+            Tok::Terrains => "terrains",
+            Tok::Concept => "concept",
+            Tok::Builtin => "builtin",
+            Tok::Preference => "preference",
+            Tok::When => "when",
+            Tok::Otherwise => "otherwise",
+            Tok::And => "and",
+            Tok::Or => "or",
+            Tok::Not => "not",
+            Tok::If => "if",
+            Tok::Then => "then",
+            Tok::Else => "else",
+            Tok::In => "in",
+            Tok::Learned => "learned",
+            Tok::From => "from",
+            Tok::Optimal => "optimal",
+            Tok::True => "true",
+            Tok::False => "false",
+            Tok::Inf => "inf",
+            Tok::LParen => "(",
+            Tok::RParen => ")",
+            Tok::LBrace => "{",
+            Tok::RBrace => "}",
+            Tok::Comma => ",",
+            Tok::Colon => ":",
+            Tok::Arrow => "->",
+            Tok::Pipe => "|",
+            Tok::DotDot => "..",
+            Tok::Lt => "<",
+            Tok::Le => "<=",
+            Tok::Gt => ">",
+            Tok::Ge => ">=",
+            Tok::EqEq => "==",
+            Tok::Ne => "!=",
+            Tok::Assign => "=",
+            Tok::Plus => "+",
+            Tok::Minus => "-",
+            Tok::Star => "*",
+            Tok::Slash => "/",
+            Tok::Ident(_) | Tok::Hole(_) | Tok::Number(_) | Tok::Str(_) | Tok::Comment => "",
+        }
+    }
+
+    /// Starts a top-level definition (used to bound nesting per definition).
+    fn starts_item(&self) -> bool {
+        matches!(
+            self,
+            Tok::Import | Tok::Domain | Tok::Concept | Tok::Builtin | Tok::Preference | Tok::Learned
+        )
+    }
+}
+
+/// What kind of comment: `//`, `///` (documents the next definition) or `//!` (the module).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommentKind {
+    Line,
+    Doc,
+    ModuleDoc,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Comment {
+    pub kind: CommentKind,
+    /// The text after the `//`, `///` or `//!` marker.
+    pub text: String,
+    pub span: std::ops::Range<usize>,
+}
+
+/// A token with its byte span, as lalrpop wants it.
+pub type Spanned = (usize, Tok, usize);
+
+/// The lexer's result: tokens for the parser, comments for the formatter and doc
+/// extraction, and diagnostics for the bytes it could not read.
+pub struct Lexed {
+    pub tokens: Vec<Spanned>,
+    pub comments: Vec<Comment>,
+    pub diagnostics: Vec<Diagnostic>,
+    /// Set when nesting exceeded [`MAX_NESTING`]: the parser must not run.
+    pub too_deep: bool,
+}
+
+pub fn lex(file: FileId, text: &str) -> Lexed {
+    let mut tokens = Vec::new();
+    let mut comments = Vec::new();
+    let mut diagnostics = Vec::new();
+    let mut depth = NestingGuard::default();
+    let mut lexer = Tok::lexer(text);
+    while let Some(result) = lexer.next() {
+        let span = lexer.span();
+        match result {
+            Ok(Tok::Comment) => comments.push(comment(lexer.slice(), span)),
+            Ok(tok) => {
+                if depth.observe(&tok) && !depth.reported {
+                    depth.reported = true;
+                    diagnostics.push(
+                        Diagnostic::error(
+                            codes::NESTING_TOO_DEEP,
+                            format!(
+                                "this definition nests more than {MAX_NESTING} levels deep"
+                            ),
+                        )
+                        .at(file, span.clone(), "nesting limit reached here")
+                        .with_hint("split the expression into smaller concepts"),
+                    );
+                }
+                tokens.push((span.start, tok, span.end));
+            }
+            Err(()) => diagnostics.push(lex_error(file, text, span)),
+        }
+    }
+    Lexed {
+        tokens,
+        comments,
+        diagnostics,
+        too_deep: depth.reported,
+    }
+}
+
+fn comment(slice: &str, span: std::ops::Range<usize>) -> Comment {
+    let (kind, text) = if let Some(rest) = slice.strip_prefix("///") {
+        if rest.starts_with('/') {
+            (CommentKind::Line, &slice[2..])
+        } else {
+            (CommentKind::Doc, rest)
+        }
+    } else if let Some(rest) = slice.strip_prefix("//!") {
+        (CommentKind::ModuleDoc, rest)
+    } else {
+        (CommentKind::Line, &slice[2..])
+    };
+    Comment {
+        kind,
+        text: text.trim_end().to_string(),
+        span,
+    }
+}
+
+/// A diagnostic for bytes no token matches, anticipating the usual mistakes.
+fn lex_error(file: FileId, text: &str, span: std::ops::Range<usize>) -> Diagnostic {
+    let slice = text.get(span.clone()).unwrap_or("");
+    if slice.starts_with('"') {
+        return Diagnostic::error(codes::UNTERMINATED_STRING, "this string is never closed")
+            .at(file, span, "string starts here")
+            .with_hint("add a closing `\"` before the end of the line");
+    }
+    let ch = slice.chars().next().unwrap_or('?');
+    let (message, hint) = match ch {
+        '&' => (
+            "`&` is not an operator in synapse".to_string(),
+            Some("write `and` to combine conditions"),
+        ),
+        '!' => (
+            "`!` is not an operator in synapse".to_string(),
+            Some("write `not` to negate a condition, or `!=` for inequality"),
+        ),
+        '≤' | '≥' | '≠' => (
+            format!("`{ch}` is not an operator in synapse"),
+            Some("write `<=`, `>=` or `!=`"),
+        ),
+        '“' | '”' => (
+            format!("`{ch}` is a typographic quote"),
+            Some("use a plain `\"`"),
+        ),
+        '.' => (
+            "a lone `.` is not valid here".to_string(),
+            Some("numbers need a digit before the point (`0.5`); ranges are written `lo..hi`"),
+        ),
+        _ => (format!("unexpected character `{}`", ch.escape_debug()), None),
+    };
+    let mut d = Diagnostic::error(codes::UNEXPECTED_CHARACTER, message).at(
+        file,
+        span,
+        "not part of any token",
+    );
+    if let Some(h) = hint {
+        d = d.with_hint(h);
+    }
+    d
+}
+
+/// Tracks an upper bound of the nesting depth of the current definition.
+#[derive(Default)]
+struct NestingGuard {
+    brackets: usize,
+    prefix: usize,
+    reported: bool,
+}
+
+impl NestingGuard {
+    /// Returns true when the bound exceeds [`MAX_NESTING`].
+    fn observe(&mut self, tok: &Tok) -> bool {
+        match tok {
+            Tok::LParen | Tok::LBrace => self.brackets += 1,
+            Tok::RParen | Tok::RBrace => self.brackets = self.brackets.saturating_sub(1),
+            // `not`, `if` and unary minus nest without brackets; counting every one of
+            // them in a definition over-estimates depth, which is safe.
+            Tok::Not | Tok::If | Tok::Minus => self.prefix += 1,
+            t if t.starts_item() && self.brackets == 0 => self.prefix = 0,
+            _ => {}
+        }
+        self.brackets + self.prefix > MAX_NESTING
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(text: &str) -> Vec<Tok> {
+        lex(0, text).tokens.into_iter().map(|(_, t, _)| t).collect()
+    }
+
+    #[test]
+    fn lexes_holes_numbers_and_units() {
+        assert_eq!(
+            kinds("?d_person ? 2.5 m"),
+            vec![
+                Tok::Hole("d_person".into()),
+                Tok::Hole(String::new()),
+                Tok::Number("2.5".into()),
+                Tok::Ident("m".into())
+            ]
+        );
+    }
+
+    #[test]
+    fn separates_comment_kinds() {
+        let lexed = lex(0, "//! module\n/// doc\n// plain\n//// also plain\nx");
+        let k: Vec<_> = lexed.comments.iter().map(|c| c.kind).collect();
+        assert_eq!(
+            k,
+            vec![
+                CommentKind::ModuleDoc,
+                CommentKind::Doc,
+                CommentKind::Line,
+                CommentKind::Line
+            ]
+        );
+        assert_eq!(lexed.comments[1].text, " doc");
+    }
+
+    #[test]
+    fn deep_nesting_is_reported_once() {
+        let text = "(".repeat(10_000);
+        let lexed = lex(0, &text);
+        assert!(lexed.too_deep);
+        assert_eq!(lexed.diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn ranges_lex_as_dotdot() {
+        assert_eq!(
+            kinds("0..30"),
+            vec![
+                Tok::Number("0".into()),
+                Tok::DotDot,
+                Tok::Number("30".into())
+            ]
+        );
+    }
+}
