@@ -6,5 +6,13 @@
 //! holes) → `ir` (inlined, pixel-vectorised DAG) → `eval` over `scene` feature fields /
 //! partial evaluation into `solve` (MaxSMT) → `explain`.
 
+pub mod check;
+pub mod cli;
 pub mod diagnostics;
+pub mod format;
+pub mod fsutil;
+pub mod holes;
+pub mod load;
 pub mod source;
+pub mod stdlib;
+pub mod syntax;

@@ -1,7 +1,7 @@
 //! The source texts a session knows about: user files, imported libraries and the
 //! embedded standard library. Diagnostics refer to them by [`FileId`].
 
-use codespan_reporting::files::{Files, SimpleFiles};
+use codespan_reporting::files::SimpleFiles;
 
 /// Index of a file in a [`SourceMap`].
 pub type FileId = usize;
@@ -24,11 +24,17 @@ impl SourceMap {
     }
 
     pub fn name(&self, id: FileId) -> &str {
-        self.files.get(id).map(|f| f.name().as_str()).unwrap_or("<unknown>")
+        self.files
+            .get(id)
+            .map(|f| f.name().as_str())
+            .unwrap_or("<unknown>")
     }
 
     pub fn text(&self, id: FileId) -> &str {
-        self.files.get(id).map(|f| f.source().as_str()).unwrap_or("")
+        self.files
+            .get(id)
+            .map(|f| f.source().as_str())
+            .unwrap_or("")
     }
 
     pub fn len(&self) -> usize {

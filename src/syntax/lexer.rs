@@ -13,6 +13,7 @@ use std::fmt;
 
 use crate::diagnostics::{codes, Diagnostic};
 use crate::source::FileId;
+use crate::syntax::ast::Unit;
 
 /// Deepest nesting a single definition may have. Real programs stay below ten.
 pub const MAX_NESTING: usize = 128;
@@ -72,6 +73,8 @@ pub enum Tok {
     Hole(String),
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| lex.slice().to_string())]
     Number(String),
+    /// A number followed by a unit (`2.5 m`); made by [`lex`] from two raw tokens.
+    Quantity((String, Unit)),
     #[regex(r#""([^"\\\n]|\\.)*""#, |lex| { let s = lex.slice(); s[1..s.len()-1].to_string() })]
     Str(String),
 
@@ -126,6 +129,7 @@ impl fmt::Display for Tok {
             Tok::Ident(name) => return write!(f, "name `{name}`"),
             Tok::Hole(name) => return write!(f, "hole `?{name}`"),
             Tok::Number(n) => return write!(f, "number `{n}`"),
+            Tok::Quantity((n, u)) => return write!(f, "number `{n} {}`", u.suffix()),
             Tok::Str(s) => return write!(f, "string \"{s}\""),
             Tok::Comment => "comment",
             other => return write!(f, "`{}`", other.text()),
@@ -180,7 +184,12 @@ impl Tok {
             Tok::Minus => "-",
             Tok::Star => "*",
             Tok::Slash => "/",
-            Tok::Ident(_) | Tok::Hole(_) | Tok::Number(_) | Tok::Str(_) | Tok::Comment => "",
+            Tok::Ident(_)
+            | Tok::Hole(_)
+            | Tok::Number(_)
+            | Tok::Quantity(..)
+            | Tok::Str(_)
+            | Tok::Comment => "",
         }
     }
 
@@ -188,7 +197,12 @@ impl Tok {
     fn starts_item(&self) -> bool {
         matches!(
             self,
-            Tok::Import | Tok::Domain | Tok::Concept | Tok::Builtin | Tok::Preference | Tok::Learned
+            Tok::Import
+                | Tok::Domain
+                | Tok::Concept
+                | Tok::Builtin
+                | Tok::Preference
+                | Tok::Learned
         )
     }
 }
@@ -238,9 +252,7 @@ pub fn lex(file: FileId, text: &str) -> Lexed {
                     diagnostics.push(
                         Diagnostic::error(
                             codes::NESTING_TOO_DEEP,
-                            format!(
-                                "this definition nests more than {MAX_NESTING} levels deep"
-                            ),
+                            format!("this definition nests more than {MAX_NESTING} levels deep"),
                         )
                         .at(file, span.clone(), "nesting limit reached here")
                         .with_hint("split the expression into smaller concepts"),
@@ -251,12 +263,57 @@ pub fn lex(file: FileId, text: &str) -> Lexed {
             Err(()) => diagnostics.push(lex_error(file, text, span)),
         }
     }
+    let tokens = attach_units(file, text, tokens, &mut diagnostics);
     Lexed {
         tokens,
         comments,
         diagnostics,
         too_deep: depth.reported,
     }
+}
+
+/// Joins a number and the unit after it on the same line (`2.5 m`, `10deg`) into one
+/// [`Tok::Quantity`]. Doing it here rather than in the grammar keeps the grammar LR(1):
+/// a rule may end in a number and the next rule start with a label name.
+fn attach_units(
+    file: FileId,
+    text: &str,
+    raw: Vec<Spanned>,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Vec<Spanned> {
+    let mut out: Vec<Spanned> = Vec::with_capacity(raw.len());
+    let mut iter = raw.into_iter().peekable();
+    while let Some((start, tok, end)) = iter.next() {
+        let Tok::Number(number) = tok else {
+            out.push((start, tok, end));
+            continue;
+        };
+        if let Some((ustart, Tok::Ident(word), uend)) = iter.peek() {
+            let between = text.get(end..*ustart).unwrap_or("\n");
+            let same_line = !between.contains('\n');
+            if same_line {
+                if let Some(unit) = Unit::from_suffix(word) {
+                    let uend = *uend;
+                    iter.next();
+                    out.push((start, Tok::Quantity((number, unit)), uend));
+                    continue;
+                }
+                if *ustart == end {
+                    diagnostics.push(
+                        Diagnostic::error(
+                            codes::UNKNOWN_UNIT,
+                            format!("`{word}` is not a unit synapse knows"),
+                        )
+                        .at(file, *ustart..*uend, "unknown unit")
+                        .with_hint("distances are written in `m` or `cm`, angles in `deg`"),
+                    );
+                    iter.next();
+                }
+            }
+        }
+        out.push((start, Tok::Number(number), end));
+    }
+    out
 }
 
 fn comment(slice: &str, span: std::ops::Range<usize>) -> Comment {
@@ -308,7 +365,10 @@ fn lex_error(file: FileId, text: &str, span: std::ops::Range<usize>) -> Diagnost
             "a lone `.` is not valid here".to_string(),
             Some("numbers need a digit before the point (`0.5`); ranges are written `lo..hi`"),
         ),
-        _ => (format!("unexpected character `{}`", ch.escape_debug()), None),
+        _ => (
+            format!("unexpected character `{}`", ch.escape_debug()),
+            None,
+        ),
     };
     let mut d = Diagnostic::error(codes::UNEXPECTED_CHARACTER, message).at(
         file,
@@ -335,9 +395,11 @@ impl NestingGuard {
         match tok {
             Tok::LParen | Tok::LBrace => self.brackets += 1,
             Tok::RParen | Tok::RBrace => self.brackets = self.brackets.saturating_sub(1),
-            // `not`, `if` and unary minus nest without brackets; counting every one of
+            // `not`, `if` and arithmetic nest without brackets; counting every one of
             // them in a definition over-estimates depth, which is safe.
-            Tok::Not | Tok::If | Tok::Minus => self.prefix += 1,
+            Tok::Not | Tok::If | Tok::Minus | Tok::Plus | Tok::Star | Tok::Slash => {
+                self.prefix += 1
+            }
             t if t.starts_item() && self.brackets == 0 => self.prefix = 0,
             _ => {}
         }
@@ -360,8 +422,7 @@ mod tests {
             vec![
                 Tok::Hole("d_person".into()),
                 Tok::Hole(String::new()),
-                Tok::Number("2.5".into()),
-                Tok::Ident("m".into())
+                Tok::Quantity(("2.5".into(), Unit::Meters))
             ]
         );
     }
@@ -388,6 +449,21 @@ mod tests {
         let lexed = lex(0, &text);
         assert!(lexed.too_deep);
         assert_eq!(lexed.diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn units_join_numbers_on_the_same_line() {
+        assert_eq!(
+            kinds("2.5 m 10deg 3\nm"),
+            vec![
+                Tok::Quantity(("2.5".into(), Unit::Meters)),
+                Tok::Quantity(("10".into(), Unit::Degrees)),
+                Tok::Number("3".into()),
+                Tok::Ident("m".into())
+            ]
+        );
+        let lexed = lex(0, "2km");
+        assert_eq!(lexed.diagnostics[0].code, codes::UNKNOWN_UNIT);
     }
 
     #[test]

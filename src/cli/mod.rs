@@ -1,0 +1,146 @@
+//! The command-line interface: argument parsing, reading files, reporting, exit codes.
+//!
+//! Exit codes scripts can rely on: 0 success (warnings allowed); 1 the input has an
+//! error (a program that does not check, a corrupt scene, unsatisfiable demonstrations
+//! when asked to fail on them); 2 usage or I/O errors (a missing file, a bad flag).
+
+mod check;
+mod fmt;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::diagnostics::{codes, render_json, render_terminal, Diagnostic};
+use crate::fsutil::{read_text, ReadText};
+use crate::load::{compile, Compiled, FsResolver, ModuleText};
+use crate::source::SourceMap;
+
+pub const EXIT_OK: i32 = 0;
+pub const EXIT_INPUT_ERROR: i32 = 1;
+pub const EXIT_USAGE: i32 = 2;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "synapse",
+    version,
+    about = "Check, format, run, learn and explain neuro-symbolic preference programs (.syn)"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Parse and type-check programs; report every problem found.
+    Check(check::CheckArgs),
+    /// Rewrite programs in the canonical layout (or, with --check, list those that differ).
+    Fmt(fmt::FmtArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum OutputFormat {
+    #[default]
+    Text,
+    Json,
+}
+
+/// Options every command that reads programs shares.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct LibraryArgs {
+    /// Extra directory to search for `import NAME` (repeatable; SYNAPSE_LIB also works).
+    #[arg(long = "lib", value_name = "DIR")]
+    pub lib: Vec<PathBuf>,
+}
+
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { EXIT_OK };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match cli.command {
+        Command::Check(args) => check::run(args),
+        Command::Fmt(args) => fmt::run(args),
+    }
+}
+
+/// Whether to colour terminal output: only on a terminal, and never with NO_COLOR.
+pub fn use_color() -> bool {
+    std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none()
+}
+
+/// Prints diagnostics in the requested format: text to stderr, JSON to stdout.
+pub fn report(sources: &SourceMap, diagnostics: &[Diagnostic], format: OutputFormat) {
+    match format {
+        OutputFormat::Text => eprint!("{}", render_terminal(sources, diagnostics, use_color())),
+        OutputFormat::Json => println!("{}", render_json(sources, diagnostics)),
+    }
+}
+
+/// Why a program could not be loaded at all.
+pub enum LoadFailure {
+    /// The file cannot be read: exit 2.
+    Io(String),
+    /// The file is not text: a diagnostic, exit 1.
+    NotUtf8(Box<(Diagnostic, SourceMap)>),
+}
+
+/// Reads and compiles a program file.
+pub fn compile_file(path: &Path, lib: &LibraryArgs) -> Result<Compiled, LoadFailure> {
+    let text = match read_text(path) {
+        Ok(ReadText::Text(t)) => t,
+        Ok(ReadText::NotUtf8 { valid_up_to }) => {
+            let mut sources = SourceMap::new();
+            let valid = std::fs::read(path)
+                .ok()
+                .and_then(|b| String::from_utf8(b[..valid_up_to].to_vec()).ok())
+                .unwrap_or_default();
+            let file = sources.add(path.display().to_string(), valid.clone());
+            let d = Diagnostic::error(
+                codes::INVALID_UTF8,
+                format!(
+                    "{} is not UTF-8 text: the bytes after offset {valid_up_to} are not valid UTF-8",
+                    path.display()
+                ),
+            )
+            .at(file, valid.len()..valid.len(), "the text stops being UTF-8 here")
+            .with_hint("save the file as UTF-8");
+            return Err(LoadFailure::NotUtf8(Box::new((d, sources))));
+        }
+        Err(e) => {
+            return Err(LoadFailure::Io(format!(
+                "cannot read {}: {e}",
+                path.display()
+            )))
+        }
+    };
+    // A file called `prelude.syn` is a copy of the prelude (e.g. `stdlib/prelude.syn`
+    // while editing it): it must not import the embedded prelude into itself.
+    let key = if path.file_name().is_some_and(|n| n == "prelude.syn") {
+        format!("stdlib:{}", crate::stdlib::PRELUDE)
+    } else {
+        path.canonicalize()
+            .unwrap_or_else(|_| path.to_path_buf())
+            .display()
+            .to_string()
+    };
+    let root = ModuleText {
+        name: path.display().to_string(),
+        text,
+        dir: path.parent().map(Path::to_path_buf),
+        key,
+    };
+    Ok(compile(root, &FsResolver::from_env(&lib.lib)))
+}
+
+/// Prints a usage or I/O error and returns exit code 2.
+pub fn usage_error(message: &str) -> i32 {
+    eprintln!("error: {message}");
+    EXIT_USAGE
+}
