@@ -64,6 +64,8 @@ syn match   synapseArithmetic  "[-+*/]"
 syn match   synapseArrow       "->"
 syn match   synapseRange       "\.\."
 syn match   synapseUnion       "|"
+" Common slips from other languages, which the front end rejects.
+syn match   synapseError       "&&\|||\|!=\@!\|;"
 
 " Numbers, with a sign where no operand precedes the `-`, and a unit right after.
 syn match   synapseNumber      "\%(\%(\w\|)\)\@1<!-\)\=\<\d\+\%(\.\d\+\)\=\%([eE][+-]\=\d\+\)\="
@@ -110,6 +112,7 @@ hi def link synapseArithmetic   Operator
 hi def link synapseArrow        Operator
 hi def link synapseRange        Operator
 hi def link synapseUnion        Operator
+hi def link synapseError        Error
 hi def link synapseNumber       Number
 hi def link synapseInfinity     Number
 hi def link synapseUnit         Type

@@ -36,7 +36,19 @@ call s:Check(get(b:, 'current_syntax', '') ==# 'synapse', 'syntax/synapse.vim lo
 call s:Check(&l:commentstring ==# '// %s', 'commentstring is "// %s", got ' . string(&l:commentstring))
 call s:Check(&l:comments =~# '^:///,://!,://', 'comments put doc leaders first, got ' . string(&l:comments))
 call s:Check(&l:expandtab && &l:shiftwidth == 4, 'expandtab with shiftwidth 4')
+call s:Check(&l:include ==# '^\s*import\s\+"\=', 'include finds imports, got ' . string(&l:include))
 call s:Check(&l:indentexpr =~# 'GetSynapseIndent', 'indent/synapse.vim sets indentexpr, got ' . string(&l:indentexpr))
+
+" Enter in a doc comment continues it with the same leader, not with `//`.
+new
+set filetype=synapse
+call setline(1, '/// documents the next concept')
+execute "normal! A\<CR>more"
+call s:Check(getline(2) ==# '/// more', 'Enter continues a doc comment, got ' . string(getline(2)))
+call setline(3, '//! the module')
+execute "normal! 3GA\<CR>more"
+call s:Check(getline(4) ==# '//! more', 'Enter continues a module doc, got ' . string(getline(4)))
+bwipeout!
 
 " --- syntax groups in sample.syn: [line, needle, nth, group] -------------------
 let s:expected = [
@@ -109,6 +121,11 @@ let s:expected = [
       \ [27, '?_1', 0, 'synapseHole'],
       \ [27, 'cm', 0, 'synapseUnit'],
       \ [27, 'true', 0, 'synapseBoolean'],
+      \ [29, '&&', 0, 'synapseError'],
+      \ [29, '||', 0, 'synapseError'],
+      \ [29, '!c', 0, 'synapseError'],
+      \ [29, ';', 0, 'synapseError'],
+      \ [29, '->', 0, 'synapseArrow'],
       \ ]
 
 for [s:lnum, s:needle, s:nth, s:group] in s:expected

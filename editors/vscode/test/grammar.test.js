@@ -268,3 +268,27 @@ test('a half-typed domain block does not swallow the definitions after it', asyn
     [2, 'near', 'entity.name.function.concept.synapse'],
   ]);
 });
+
+test('slips from other languages are marked invalid', async () => {
+  await expectScopes('concept c() -> bool = a && b || !c;', [
+    [0, '&&', 'invalid.illegal.operator.synapse'],
+    [0, '||', 'invalid.illegal.operator.synapse'],
+    [0, '!', 'invalid.illegal.operator.synapse'],
+    [0, ';', 'invalid.illegal.operator.synapse'],
+  ]);
+});
+
+test('every non-blank token of the example program gets a scope of its own', async () => {
+  const fs = require('node:fs');
+  const path = require('node:path');
+  const source = fs.readFileSync(path.join(__dirname, 'fixtures', 'example.syn'), 'utf8');
+  const lines = await tokenizeDocument(source);
+  const unscoped = [];
+  lines.forEach((tokens, lineIndex) => {
+    for (const t of tokens) {
+      if (t.text.trim() !== '' && t.scopes.length < 2) unscoped.push(`${lineIndex + 1}: ${JSON.stringify(t.text)}`);
+      if (t.scopes.some((s) => s.startsWith('invalid.'))) unscoped.push(`${lineIndex + 1}: ${JSON.stringify(t.text)} is invalid`);
+    }
+  });
+  assert.deepEqual(unscoped, []);
+});
