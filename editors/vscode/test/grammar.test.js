@@ -292,3 +292,14 @@ test('every non-blank token of the example program gets a scope of its own', asy
   });
   assert.deepEqual(unscoped, []);
 });
+
+test('a half-typed parameter list does not swallow the definitions after it', async () => {
+  await expectScopes('concept between(lo: meters,\nconcept after() -> bool = false\nbuiltin f(x: num = 1', [
+    [0, 'lo', 'variable.parameter.synapse'],
+    [1, 'concept', 'keyword.control.definition.concept.synapse'],
+    [1, 'after', 'entity.name.function.concept.synapse'],
+    [1, 'bool', 'storage.type.primitive.synapse'],
+    [2, '=', 'keyword.operator.assignment.synapse'],
+    [2, '1', 'constant.numeric.decimal.synapse'],
+  ]);
+});
