@@ -803,6 +803,15 @@ impl<'a> Checker<'a> {
                 x
             }
             (x, y) if x.is_numeric() && y.is_numeric() => {
+                // A hole on one side: the real problem is the hole's two uses.
+                if let TExprKind::Hole(id) = b.kind {
+                    self.assign_hole(id, x, &b.origin.clone());
+                    return Type::Error;
+                }
+                if let TExprKind::Hole(id) = a.kind {
+                    self.assign_hole(id, y, &a.origin.clone());
+                    return Type::Error;
+                }
                 self.diagnostics.push(
                     Diagnostic::error(
                         codes::UNIT_MISMATCH,

@@ -260,7 +260,20 @@ pub fn lex(file: FileId, text: &str) -> Lexed {
                 }
                 tokens.push((span.start, tok, span.end));
             }
-            Err(()) => diagnostics.push(lex_error(file, text, span)),
+            Err(()) => {
+                // A run of unreadable characters (`&&`, `≤≤`) is one mistake.
+                if let Some(last) = diagnostics.last_mut() {
+                    if let Some(primary) = last.primary.as_mut() {
+                        if last.code == codes::UNEXPECTED_CHARACTER
+                            && primary.span.end == span.start
+                        {
+                            primary.span.end = span.end;
+                            continue;
+                        }
+                    }
+                }
+                diagnostics.push(lex_error(file, text, span))
+            }
         }
     }
     let tokens = attach_units(file, text, tokens, &mut diagnostics);
@@ -288,6 +301,16 @@ fn attach_units(
             out.push((start, tok, end));
             continue;
         };
+        if !number.parse::<f64>().is_ok_and(f64::is_finite) {
+            diagnostics.push(
+                Diagnostic::error(
+                    codes::INVALID_NUMBER,
+                    format!("`{number}` is too large to be a number"),
+                )
+                .at(file, start..end, "out of range")
+                .with_hint("write `inf` for an unbounded value"),
+            );
+        }
         if let Some((ustart, Tok::Ident(word), uend)) = iter.peek() {
             let between = text.get(end..*ustart).unwrap_or("\n");
             let same_line = !between.contains('\n');
@@ -348,6 +371,10 @@ fn lex_error(file: FileId, text: &str, span: std::ops::Range<usize>) -> Diagnost
         '&' => (
             "`&` is not an operator in synapse".to_string(),
             Some("write `and` to combine conditions"),
+        ),
+        '|' => (
+            "`||` is not an operator in synapse".to_string(),
+            Some("write `or` to combine conditions"),
         ),
         '!' => (
             "`!` is not an operator in synapse".to_string(),

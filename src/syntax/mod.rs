@@ -68,8 +68,20 @@ pub fn parse_file(file: FileId, text: &str) -> Parsed {
             Module::default()
         }
     };
+    // After an error the parser skips ahead and often trips again on the same line;
+    // only the first report per line says something useful.
+    let mut reported_lines: std::collections::HashSet<usize> = diagnostics
+        .iter()
+        .filter_map(|d| d.primary.as_ref())
+        .map(|p| crate::source::line_column(text, p.span.start).0)
+        .collect();
     for ErrorRecovery { error, .. } in recovered {
-        diagnostics.push(parse_error(file, text, error));
+        let d = parse_error(file, text, error);
+        let start = d.primary.as_ref().map(|p| p.span.start).unwrap_or(0);
+        let (line, _) = crate::source::line_column(text, start);
+        if reported_lines.insert(line) {
+            diagnostics.push(d);
+        }
     }
     attach_docs(&mut module, &lexed.comments);
     Parsed {
@@ -211,7 +223,7 @@ fn describe(expected: &[String]) -> String {
         })
         .collect();
     words.dedup();
-    words.sort_by_key(|w| w.starts_with('a'));
+    words.sort_by_key(|w| !w.starts_with("a "));
     match words.len() {
         0 => "something else".to_string(),
         1 => words.remove(0),

@@ -1,0 +1,103 @@
+//! Golden tests for diagnostics: every `tests/cases/check/NAME.syn` is checked and its
+//! rendered diagnostics compared with `NAME.stderr` beside it (and, for the JSON form,
+//! `NAME.json` when present). Regenerate with `UPDATE_GOLDEN=1 cargo test --test check_golden`.
+
+use std::path::{Path, PathBuf};
+
+use synapse::diagnostics::{render_json, render_terminal};
+use synapse::load::{compile, FsResolver, ModuleText};
+
+fn cases() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/check");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("tests/cases/check exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "syn"))
+        .collect();
+    files.sort();
+    files
+}
+
+fn compare_or_update(path: &Path, actual: &str, failures: &mut Vec<String>) {
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(path, actual).expect("golden file writable");
+        return;
+    }
+    let expected = std::fs::read_to_string(path).unwrap_or_default();
+    if expected != actual {
+        failures.push(format!(
+            "{} differs:\n--- expected\n{expected}\n--- actual\n{actual}",
+            path.display()
+        ));
+    }
+}
+
+#[test]
+fn diagnostics_match_golden_files() {
+    let mut failures = Vec::new();
+    let all = cases();
+    assert!(
+        all.len() >= 20,
+        "expected the golden cases, found {}",
+        all.len()
+    );
+    for case in all {
+        let name = format!(
+            "tests/cases/check/{}",
+            case.file_name().unwrap().to_string_lossy()
+        );
+        let text = std::fs::read_to_string(&case).unwrap();
+        let compiled = compile(
+            ModuleText {
+                name: name.clone(),
+                text,
+                // Relative, so that messages naming the directory do not depend on
+                // where the repository is checked out.
+                dir: Some(PathBuf::from("tests/cases/check")),
+                key: name.clone(),
+            },
+            &FsResolver::default(),
+        );
+        let rendered = render_terminal(&compiled.sources, &compiled.diagnostics, false);
+        compare_or_update(&case.with_extension("stderr"), &rendered, &mut failures);
+        let json_path = case.with_extension("json");
+        if json_path.exists() || case.file_stem().is_some_and(|s| s == "unknown_class") {
+            let json = render_json(&compiled.sources, &compiled.diagnostics) + "\n";
+            compare_or_update(&json_path, &json, &mut failures);
+        }
+        let stem = case.file_stem().unwrap().to_string_lossy().to_string();
+        if stem == "clean" {
+            assert!(
+                compiled.diagnostics.is_empty(),
+                "clean.syn has diagnostics: {rendered}"
+            );
+        } else {
+            assert!(!compiled.diagnostics.is_empty(), "{stem} reports nothing");
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    golden_files_cover_the_front_end_codes();
+}
+
+/// Every front-end code appears in some golden file, so a renamed or silently dropped
+/// diagnostic is noticed. (Called after the golden files are written, not in parallel.)
+fn golden_files_cover_the_front_end_codes() {
+    let mut all = String::new();
+    for case in cases() {
+        all.push_str(&std::fs::read_to_string(case.with_extension("stderr")).unwrap_or_default());
+    }
+    for code in synapse::diagnostics::codes::ALL {
+        let front_end = code.id[1..3]
+            .parse::<u32>()
+            .map(|n| n <= 5)
+            .unwrap_or(false);
+        if front_end && code.id != "E0100" && code.id != "W0503" && code.id != "E0210" {
+            assert!(
+                all.contains(&format!("[{}/{}]", code.id, code.name)),
+                "no golden case shows {} ({})",
+                code.id,
+                code.name
+            );
+        }
+    }
+}
