@@ -9,9 +9,11 @@
 pub mod check;
 pub mod cli;
 pub mod diagnostics;
+pub mod eval;
 pub mod format;
 pub mod fsutil;
 pub mod holes;
+pub mod ir;
 pub mod load;
 pub mod source;
 pub mod stdlib;
