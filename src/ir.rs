@@ -207,15 +207,17 @@ impl Builder<'_> {
                         let node = self.expr(a, args)?;
                         match &self.nodes[node] {
                             Node::Class(_, name) => Some(name.clone()),
-                            _ => return Err(Diagnostic::error(
-                                codes::UNSUPPORTED_FEATURE,
-                                format!(
+                            _ => {
+                                return Err(Diagnostic::error(
+                                    codes::UNSUPPORTED_FEATURE,
+                                    format!(
                                     "the class given to `{}` must be known before the program runs",
                                     builtin.name
                                 ),
-                            )
-                            .at(a.origin.file, a.origin.span.clone(), "not a fixed class")
-                            .with_hint("name the class directly, e.g. `distance_to(car)`")),
+                                )
+                                .at(a.origin.file, a.origin.span.clone(), "not a fixed class")
+                                .with_hint("name the class directly, e.g. `distance_to(car)`"))
+                            }
                         }
                     }
                 };
