@@ -1,0 +1,256 @@
+//! The exact solver: branch and bound over boxes of grid cells.
+//!
+//! Takes a [`Compiled`] problem (every atom on one hole) and a deadline, and produces the
+//! point (one cell per hole) of maximum satisfied soft weight among those satisfying every
+//! hard constraint, with a flag saying whether the search finished (then the point is a
+//! global optimum) or the deadline cut it short (then it is the best found).
+//!
+//! A box is a range of cells per hole. Each box carries only the constraints its ranges
+//! leave *undecided*, plus the weight of those they already satisfy, so deep boxes are
+//! cheap. Upper bound of a box = satisfied + undecided weight; a hard constraint false on
+//! a box prunes it. Boxes whose bound does not beat the incumbent are pruned. A box is split
+//! on the hole carrying the most undecided atom weight (in a sample of at most
+//! [`SAMPLE`] undecided constraints), at the median of those atoms' thresholds, so both
+//! halves decide some atoms. The search is depth first, better bound first; the incumbent
+//! is seeded by coordinate ascent and replaced only on strict improvement.
+//!
+//! Ties: among optimal points the reported one is the first reached in this deterministic
+//! order (the seed if it is optimal; otherwise the first optimal leaf, children with equal
+//! bounds visited lower cells first). `solve::values` then moves it inside its optimal
+//! intervals.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::grid::{Compiled, Kind, Tri};
+use super::profile::{ascend, hard_part, objective, soft_part};
+
+/// Undecided constraints inspected to choose a split.
+pub const SAMPLE: usize = 2048;
+/// Work lists longer than this are filtered in parallel.
+const PARALLEL_FROM: usize = 1 << 15;
+/// Coordinate-ascent rounds for the seed.
+const SEED_ROUNDS: usize = 3;
+
+pub struct Outcome {
+    /// The best point found, if any satisfies the hard constraints.
+    pub point: Option<Vec<u32>>,
+    /// A best-effort point when none satisfying the hard constraints was found.
+    pub fallback: Vec<u32>,
+    /// Soft weight of the non-constant constraints satisfied at `point`.
+    pub best: u64,
+    pub optimal: bool,
+    pub nodes: u64,
+}
+
+struct Frame {
+    lo: Vec<u32>,
+    hi: Vec<u32>,
+    list: Vec<u32>,
+    sat: u64,
+    unknown: u64,
+}
+
+/// What a box leaves of a parent's work list.
+struct Refined {
+    list: Vec<u32>,
+    sat: u64,
+    unknown: u64,
+    hard_false: bool,
+}
+
+pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
+    let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
+    let seed = ascend(c, start, SEED_ROUNDS);
+    let seed_key = objective(c, &seed);
+    let mut point = None;
+    let mut best = 0u64;
+    if hard_part(seed_key) == c.hard_count as u64 && !c.hard_false {
+        best = soft_part(seed_key);
+        point = Some(seed.clone());
+    }
+    let mut outcome = Outcome {
+        point,
+        fallback: seed,
+        best,
+        optimal: false,
+        nodes: 0,
+    };
+    if c.hard_false {
+        outcome.optimal = true;
+        return outcome;
+    }
+
+    let lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
+    let hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
+    let all: Vec<u32> = (0..c.cons.len() as u32).collect();
+    let root = refine(c, &all, &lo, &hi);
+    if root.hard_false {
+        outcome.optimal = true;
+        return outcome;
+    }
+    let mut stack = vec![Frame {
+        lo,
+        hi,
+        list: root.list,
+        sat: root.sat,
+        unknown: root.unknown,
+    }];
+    while let Some(f) = stack.pop() {
+        outcome.nodes += 1;
+        if Instant::now() >= deadline {
+            return outcome;
+        }
+        let beaten = |bound: u64, o: &Outcome| o.point.is_some() && bound <= o.best;
+        if beaten(f.sat + f.unknown, &outcome) {
+            continue;
+        }
+        if f.list.is_empty() {
+            outcome.best = f.sat;
+            outcome.point = Some(f.lo);
+            continue;
+        }
+        let (h, m) = choose_split(c, &f);
+        let mut left_hi = f.hi.clone();
+        left_hi[h] = m - 1;
+        let mut right_lo = f.lo.clone();
+        right_lo[h] = m;
+        let left = refine(c, &f.list, &f.lo, &left_hi);
+        let right = refine(c, &f.list, &right_lo, &f.hi);
+        let mut children = Vec::with_capacity(2);
+        for (r, lo, hi) in [
+            (left, f.lo.clone(), left_hi),
+            (right, right_lo, f.hi.clone()),
+        ] {
+            let sat = f.sat + r.sat;
+            if r.hard_false || beaten(sat + r.unknown, &outcome) {
+                continue;
+            }
+            children.push(Frame {
+                lo,
+                hi,
+                list: r.list,
+                sat,
+                unknown: r.unknown,
+            });
+        }
+        // Depth first, better bound on top; on equal bounds the left (lower cells) child
+        // is explored first.
+        if children.len() == 2
+            && children[0].sat + children[0].unknown >= children[1].sat + children[1].unknown
+        {
+            children.swap(0, 1);
+        }
+        stack.extend(children);
+    }
+    outcome.optimal = true;
+    outcome
+}
+
+fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
+    let one = |chunk: &[u32]| {
+        let mut r = Refined {
+            list: Vec::new(),
+            sat: 0,
+            unknown: 0,
+            hard_false: false,
+        };
+        for &i in chunk {
+            let con = c.cons[i as usize];
+            match c.eval3(con.root, lo, hi) {
+                Tri::True if !con.hard => r.sat += con.weight,
+                Tri::True => {}
+                Tri::False if con.hard => {
+                    r.hard_false = true;
+                    return r;
+                }
+                Tri::False => {}
+                Tri::Unknown => {
+                    r.list.push(i);
+                    if !con.hard {
+                        r.unknown += con.weight;
+                    }
+                }
+            }
+        }
+        r
+    };
+    if list.len() < PARALLEL_FROM {
+        return one(list);
+    }
+    let parts: Vec<Refined> = list.par_chunks(PARALLEL_FROM / 4).map(one).collect();
+    let mut r = Refined {
+        list: Vec::with_capacity(parts.iter().map(|p| p.list.len()).sum()),
+        sat: 0,
+        unknown: 0,
+        hard_false: false,
+    };
+    for p in parts {
+        r.list.extend(p.list);
+        r.sat += p.sat;
+        r.unknown += p.unknown;
+        r.hard_false |= p.hard_false;
+    }
+    r
+}
+
+/// The hole to split and the first cell of the right half (`lo[h] < m <= hi[h]`).
+fn choose_split(c: &Compiled, f: &Frame) -> (usize, u32) {
+    let n = c.holes();
+    let mut weight = vec![0u128; n];
+    let mut cuts: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let step = f.list.len().div_ceil(SAMPLE).max(1);
+    for &i in f.list.iter().step_by(step) {
+        let con = c.cons[i as usize];
+        // Hard constraints get the weight of a light soft one so feasibility splits happen.
+        let w = if con.hard { 1 } else { con.weight.max(1) };
+        undecided_atoms(c, con.root, f, &mut |h, m| {
+            weight[h] += u128::from(w);
+            cuts[h].push(m);
+        });
+    }
+    let h = (0..n)
+        .filter(|&h| !cuts[h].is_empty())
+        .max_by(|&a, &b| weight[a].cmp(&weight[b]).then(b.cmp(&a)));
+    match h {
+        Some(h) => {
+            let mid = cuts[h].len() / 2;
+            let (_, &mut m, _) = cuts[h].select_nth_unstable(mid);
+            (h, m)
+        }
+        None => {
+            // Unreachable for a non-empty list (an undecided constraint has an undecided
+            // atom); split the widest range so the search still terminates.
+            let h = (0..n).max_by_key(|&h| f.hi[h] - f.lo[h]).unwrap_or(0);
+            (h, f.lo[h] + (f.hi[h] - f.lo[h]).div_ceil(2))
+        }
+    }
+}
+
+/// Calls `visit(hole, split)` for every undecided atom under node `n` in the box.
+fn undecided_atoms(c: &Compiled, n: u32, f: &Frame, visit: &mut impl FnMut(usize, u32)) {
+    let node = c.nodes[n as usize];
+    let h = node.a as usize;
+    match node.kind {
+        Kind::False | Kind::True => {}
+        Kind::Below | Kind::AtLeast => {
+            if f.lo[h] < node.b && node.b <= f.hi[h] {
+                visit(h, node.b);
+            }
+        }
+        Kind::Is | Kind::IsNot => {
+            let p = node.b;
+            if f.lo[h] <= p && p <= f.hi[h] && f.lo[h] < f.hi[h] {
+                visit(h, if p > f.lo[h] { p } else { p + 1 });
+            }
+        }
+        Kind::And | Kind::Or => {
+            for &k in &c.kids[node.a as usize..(node.a + node.b) as usize] {
+                if c.eval3(k, &f.lo, &f.hi) == Tri::Unknown {
+                    undecided_atoms(c, k, f, visit);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,115 @@
+//! Hash-consing of residuals: identical formulas become one soft constraint whose weight is
+//! the sum of theirs.
+//!
+//! Every formula is simplified first (see [`Formula::simplify`]), so residuals that differ
+//! only in the order of their conjuncts, in double negations or in always-true atoms merge
+//! too. The merged list keeps first-occurrence order and the first occurrence's tag, so the
+//! result does not depend on hashing. Constant residuals are kept (a `Const(false)` is a
+//! demonstration no values can satisfy; it still counts in the total weight).
+
+use std::collections::hash_map::DefaultHasher;
+use std::collections::HashMap;
+use std::hash::Hasher;
+
+use super::problem::{Formula, Soft};
+use super::simplify::{canonical_cmp, canonical_hash};
+
+/// Streaming merger, for callers that produce residuals one pixel at a time.
+#[derive(Debug, Default)]
+pub struct Merger {
+    by_hash: HashMap<u64, Vec<usize>>,
+    soft: Vec<Soft>,
+}
+
+impl Merger {
+    pub fn new() -> Self {
+        Merger::default()
+    }
+
+    /// Adds `weight` to the constraint equal to `formula` (after simplification), creating it
+    /// with `tag` if it is new. Returns its index in the merged list.
+    pub fn add(&mut self, formula: &Formula, weight: u64, tag: usize) -> usize {
+        self.add_simplified(formula.simplify(), weight, tag)
+    }
+
+    /// Like [`Merger::add`] for a formula the caller already simplified.
+    pub fn add_simplified(&mut self, formula: Formula, weight: u64, tag: usize) -> usize {
+        let mut hasher = DefaultHasher::new();
+        canonical_hash(&formula, &mut hasher);
+        let bucket = self.by_hash.entry(hasher.finish()).or_default();
+        for &i in bucket.iter() {
+            if canonical_cmp(&self.soft[i].formula, &formula).is_eq() {
+                self.soft[i].weight = self.soft[i].weight.saturating_add(weight);
+                return i;
+            }
+        }
+        let i = self.soft.len();
+        bucket.push(i);
+        self.soft.push(Soft {
+            formula,
+            weight,
+            tag,
+        });
+        i
+    }
+
+    pub fn len(&self) -> usize {
+        self.soft.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.soft.is_empty()
+    }
+
+    pub fn finish(self) -> Vec<Soft> {
+        self.soft
+    }
+}
+
+/// Merges a list of soft constraints (see the module docs).
+pub fn merge(soft: impl IntoIterator<Item = Soft>) -> Vec<Soft> {
+    let mut merger = Merger::new();
+    for s in soft {
+        merger.add(&s.formula, s.weight, s.tag);
+    }
+    merger.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::problem::Cmp;
+
+    #[test]
+    fn identical_residuals_sum_their_weights() {
+        let a = Formula::And(vec![
+            Formula::threshold(0, Cmp::Lt, 1.0),
+            Formula::threshold(1, Cmp::Gt, 2.0),
+        ]);
+        let b = Formula::And(vec![
+            Formula::threshold(1, Cmp::Gt, 2.0),
+            Formula::threshold(0, Cmp::Lt, 1.0).not().not(),
+        ]);
+        let c = Formula::threshold(0, Cmp::Lt, 1.5);
+        let merged = merge(vec![
+            Soft {
+                formula: a,
+                weight: 2,
+                tag: 7,
+            },
+            Soft {
+                formula: c,
+                weight: 1,
+                tag: 8,
+            },
+            Soft {
+                formula: b,
+                weight: 3,
+                tag: 9,
+            },
+        ]);
+        assert_eq!(merged.len(), 2);
+        assert_eq!((merged[0].weight, merged[0].tag), (5, 7));
+        assert_eq!((merged[1].weight, merged[1].tag), (1, 8));
+    }
+}

@@ -1,0 +1,177 @@
+//! From an optimal point of cells to reported values and intervals.
+//!
+//! Takes a [`Compiled`] problem and a point (one cell per hole) that the caller has already
+//! made optimal or at least coordinate-wise optimal, and produces for each hole
+//!
+//! * its **interval**: the maximal run of cells around the hole's cell on which the
+//!   objective (the other holes fixed) equals the objective at the point. Its ends are
+//!   constants of the problem or ±∞, open or closed as the cells say;
+//! * its **value**, chosen inside the interval by a rule meant to generalise to unseen
+//!   data rather than sit on a demonstration's exact value:
+//!   - both ends finite: the midpoint (a single-point interval, as from `==`, gives that
+//!     point);
+//!   - one end infinite: the finite end itself when it is closed (the deciding atom is
+//!     non-strict, e.g. `x >= 3` keeps `3`), else the finite end moved inwards by the margin
+//!     `max(1, |end| / 10)`;
+//!   - both ends infinite (no constraint cares): `0`;
+//!   - then clipped to the hole's bounds (finite bounds are grid constants, so the interval
+//!     never crosses them).
+//!
+//! Holes are visited in index order and each moves to the cell of its chosen value, which
+//! keeps the objective (the value is inside the run); rounds repeat until no hole moves
+//! (at most [`MAX_ROUNDS`]), so the final point is as optimal as the input and every value
+//! lies inside its reported interval.
+
+use super::grid::Compiled;
+use super::problem::Interval;
+use super::profile::profile;
+
+pub const MAX_ROUNDS: usize = 4;
+
+pub struct Placed {
+    pub values: Vec<f64>,
+    pub intervals: Vec<Interval>,
+}
+
+pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
+    let n = c.holes();
+    let mut values = vec![0.0; n];
+    let mut intervals = vec![
+        Interval {
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+            lo_closed: false,
+            hi_closed: false,
+        };
+        n
+    ];
+    for round in 0..=MAX_ROUNDS {
+        let mut moved = false;
+        for h in 0..n {
+            let prof = profile(c, h, &point);
+            let blo = c.bounds[h].0;
+            let here = (point[h] - blo) as usize;
+            let target = prof[here];
+            let mut a = here;
+            while a > 0 && prof[a - 1] == target {
+                a -= 1;
+            }
+            let mut b = here;
+            while b + 1 < prof.len() && prof[b + 1] == target {
+                b += 1;
+            }
+            let (a, b) = (blo + a as u32, blo + b as u32);
+            intervals[h] = interval(&c.consts[h], a, b);
+            if round == MAX_ROUNDS {
+                // Last round only refreshes the intervals; the values stay where they are.
+                continue;
+            }
+            let v = choose(&intervals[h]);
+            let cell = c.cell_of(h, v);
+            let (v, cell) = if (a..=b).contains(&cell) {
+                (v, cell)
+            } else {
+                // The rule's value rounded out of the run (adjacent floats); keep the cell.
+                (representative(&c.consts[h], point[h]), point[h])
+            };
+            // Profiles depend on cells only, so a hole that keeps its cell changes no
+            // other hole's interval.
+            moved |= cell != point[h];
+            point[h] = cell;
+            values[h] = v;
+        }
+        if !moved {
+            break;
+        }
+    }
+    Placed { values, intervals }
+}
+
+/// The real range covered by cells `a..=b` of a hole with constants `cs`.
+pub fn interval(cs: &[f64], a: u32, b: u32) -> Interval {
+    let k = cs.len() as u32;
+    let (lo, lo_closed) = if a == 0 {
+        (f64::NEG_INFINITY, false)
+    } else if a % 2 == 1 {
+        (cs[(a / 2) as usize], true)
+    } else {
+        (cs[(a / 2 - 1) as usize], false)
+    };
+    let (hi, hi_closed) = if b == 2 * k {
+        (f64::INFINITY, false)
+    } else if b % 2 == 1 {
+        (cs[(b / 2) as usize], true)
+    } else {
+        (cs[(b / 2) as usize], false)
+    };
+    Interval {
+        lo,
+        hi,
+        lo_closed,
+        hi_closed,
+    }
+}
+
+fn margin(end: f64) -> f64 {
+    (end.abs() / 10.0).max(1.0)
+}
+
+/// The value the module docs' rule picks inside `iv`.
+pub fn choose(iv: &Interval) -> f64 {
+    match (iv.lo.is_finite(), iv.hi.is_finite()) {
+        (true, true) if iv.lo == iv.hi => iv.lo,
+        (true, true) => iv.lo / 2.0 + iv.hi / 2.0,
+        (true, false) if iv.lo_closed => iv.lo,
+        (true, false) => iv.lo + margin(iv.lo),
+        (false, true) if iv.hi_closed => iv.hi,
+        (false, true) => iv.hi - margin(iv.hi),
+        (false, false) => 0.0,
+    }
+}
+
+/// Some value inside cell `cell` (used when the rule's value is not representable).
+pub fn representative(cs: &[f64], cell: u32) -> f64 {
+    let iv = interval(cs, cell, cell);
+    choose(&iv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_map_to_intervals() {
+        let cs = [1.0, 2.0];
+        let iv = interval(&cs, 0, 0);
+        assert_eq!(
+            (iv.lo, iv.hi, iv.hi_closed),
+            (f64::NEG_INFINITY, 1.0, false)
+        );
+        let iv = interval(&cs, 1, 2);
+        assert_eq!(
+            (iv.lo, iv.lo_closed, iv.hi, iv.hi_closed),
+            (1.0, true, 2.0, false)
+        );
+        let iv = interval(&cs, 3, 4);
+        assert_eq!((iv.lo, iv.lo_closed, iv.hi), (2.0, true, f64::INFINITY));
+    }
+
+    #[test]
+    fn the_value_rule() {
+        let iv = |lo, lo_closed, hi, hi_closed| Interval {
+            lo,
+            hi,
+            lo_closed,
+            hi_closed,
+        };
+        assert_eq!(choose(&iv(1.0, false, 3.0, false)), 2.0);
+        assert_eq!(choose(&iv(4.0, true, 4.0, true)), 4.0);
+        assert_eq!(choose(&iv(3.0, true, f64::INFINITY, false)), 3.0);
+        assert_eq!(choose(&iv(3.0, false, f64::INFINITY, false)), 4.0);
+        assert_eq!(choose(&iv(f64::NEG_INFINITY, false, 50.0, false)), 45.0);
+        assert_eq!(
+            choose(&iv(f64::NEG_INFINITY, false, f64::INFINITY, false)),
+            0.0
+        );
+    }
+}
