@@ -166,7 +166,9 @@ fn bounds_exclude_the_unconstrained_optimum() {
             (iv.lo, iv.lo_closed, iv.hi, iv.hi_closed),
             (0.0, true, 1.0, false)
         );
-        assert_eq!(s.values[0], 0.5);
+        // The lower end 0 is only a bound, so the rule treats it as open-ended: 1 - margin 1,
+        // clipped to the bound.
+        assert_eq!(s.values[0], 0.0);
     }
 }
 

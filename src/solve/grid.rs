@@ -59,6 +59,9 @@ pub struct Constraint {
 pub struct Compiled {
     /// Per hole, sorted distinct finite constants.
     pub consts: Vec<Vec<f64>>,
+    /// Per hole, parallel to `consts`: does the constant occur in a constraint (rather than
+    /// only as a bound)? The value rule treats bound-only ends as open-ended.
+    pub in_constraint: Vec<Vec<bool>>,
     /// Per hole, the inclusive range of cells its bounds allow.
     pub bounds: Vec<(u32, u32)>,
     pub nodes: Vec<Node>,
@@ -182,10 +185,27 @@ impl Compiled {
                 }
             });
         }
-        for cs in &mut consts {
-            cs.sort_unstable_by(f64::total_cmp);
-            cs.dedup();
-        }
+        let in_constraint: Vec<Vec<bool>> = consts
+            .iter_mut()
+            .zip(&problem.holes)
+            .map(|(cs, spec)| {
+                let nb = usize::from(spec.lo.is_finite()) + usize::from(spec.hi.is_finite());
+                // The first `nb` entries are the bounds; mark the rest, then sort both.
+                let mut tagged: Vec<(f64, bool)> =
+                    cs.iter().enumerate().map(|(i, &c)| (c, i >= nb)).collect();
+                tagged.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(y.1.cmp(&x.1)));
+                let mut flags = Vec::with_capacity(tagged.len());
+                cs.clear();
+                for (c, from_constraint) in tagged {
+                    if cs.last().is_some_and(|l: &f64| l.total_cmp(&c).is_eq()) {
+                        continue; // the first of equal constants carries the flag (true first)
+                    }
+                    cs.push(c);
+                    flags.push(from_constraint);
+                }
+                flags
+            })
+            .collect();
         let bounds = problem
             .holes
             .iter()
@@ -207,6 +227,7 @@ impl Compiled {
 
         let mut compiled = Compiled {
             consts,
+            in_constraint,
             bounds,
             nodes: Vec::new(),
             kids: Vec::new(),

@@ -14,8 +14,9 @@
 //!     non-strict, e.g. `x >= 3` keeps `3`), else the finite end moved inwards by the margin
 //!     `max(1, |end| / 10)`;
 //!   - both ends infinite (no constraint cares): `0`;
-//!   - then clipped to the hole's bounds (finite bounds are grid constants, so the interval
-//!     never crosses them).
+//!   - an end that is only a hole bound (no constraint compares the hole with that
+//!     constant) counts as infinite here, so a bound of 90° does not drag a slope threshold
+//!     to 46°; the value is then clipped to the interval, hence to the bounds.
 //!
 //! Holes are visited in index order and each moves to the cell of its chosen value, which
 //! keeps the objective (the value is inside the run); rounds repeat until no hole moves
@@ -66,7 +67,7 @@ pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
                 // Last round only refreshes the intervals; the values stay where they are.
                 continue;
             }
-            let v = choose(&intervals[h]);
+            let v = choose_for(c, h, a, b, &intervals[h]);
             let cell = c.cell_of(h, v);
             let (v, cell) = if (a..=b).contains(&cell) {
                 (v, cell)
@@ -110,6 +111,33 @@ pub fn interval(cs: &[f64], a: u32, b: u32) -> Interval {
         lo_closed,
         hi_closed,
     }
+}
+
+/// The rule applied to cells `a..=b` of hole `h`: an end that is only a bound (no
+/// constraint mentions that constant) counts as open-ended, and the result is clipped
+/// to the interval, which lies within the bounds.
+fn choose_for(c: &Compiled, h: usize, a: u32, b: u32, iv: &Interval) -> f64 {
+    let flags = &c.in_constraint[h];
+    // The constant at an end of the run, if the run ends at a constant.
+    let lo_const = (a > 0).then(|| ((a - 1) / 2) as usize);
+    let hi_const = (b < 2 * flags.len() as u32).then(|| (b / 2) as usize);
+    let real_end = |i: Option<usize>| i.is_some_and(|i| flags[i]);
+    let mut rule = *iv;
+    if !real_end(lo_const) {
+        rule.lo = f64::NEG_INFINITY;
+        rule.lo_closed = false;
+    }
+    if !real_end(hi_const) {
+        rule.hi = f64::INFINITY;
+        rule.hi_closed = false;
+    }
+    let v = if rule.lo.is_finite() || rule.hi.is_finite() {
+        choose(&rule)
+    } else {
+        // No constraint constant on either side: any value keeps the objective.
+        choose(iv)
+    };
+    v.clamp(iv.lo, iv.hi)
 }
 
 fn margin(end: f64) -> f64 {
