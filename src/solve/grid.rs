@@ -66,13 +66,13 @@ pub struct Compiled {
     pub bounds: Vec<(u32, u32)>,
     pub nodes: Vec<Node>,
     pub kids: Vec<u32>,
-    /// The constraints that mention a hole; soft ones first, in problem order.
+    /// The constraints the bounds leave undecided; soft ones first, in problem order.
     pub cons: Vec<Constraint>,
     /// Number of hard constraints in `cons`.
     pub hard_count: usize,
-    /// Weight of soft constraints that hold whatever the holes (simplified to `true`).
+    /// Weight of soft constraints that hold for every value within the bounds.
     pub always_weight: u64,
-    /// A hard formula simplified to `false`.
+    /// A hard formula false for every value within the bounds.
     pub hard_false: bool,
     /// Per hole, the constraints (indices into `cons`) that mention it.
     pub by_hole: Vec<Vec<u32>>,
@@ -161,11 +161,13 @@ impl Compiled {
             return Err(SolveError::UnsupportedShape(why));
         }
         let n = problem.holes.len();
-        let simplified: Vec<(Formula, u64, bool)> = problem
+        // No simplification pass here: the arena folds constants itself, and a formula the
+        // bounds decide is recognised by evaluating it over the whole bounds box.
+        let formulas: Vec<(&Formula, u64, bool)> = problem
             .soft
             .iter()
-            .map(|s| (s.formula.simplify(), s.weight, false))
-            .chain(problem.hard.iter().map(|f| (f.simplify(), 0, true)))
+            .map(|s| (&s.formula, s.weight, false))
+            .chain(problem.hard.iter().map(|f| (f, 0, true)))
             .collect();
 
         let mut consts: Vec<Vec<f64>> = vec![Vec::new(); n];
@@ -176,7 +178,7 @@ impl Compiled {
                 }
             }
         }
-        for (f, _, _) in &simplified {
+        for (f, _, _) in &formulas {
             f.for_each_atom(&mut |a| {
                 if let Some((h, _, c)) = as_threshold(a) {
                     if c.is_finite() {
@@ -237,36 +239,37 @@ impl Compiled {
             hard_false: false,
             by_hole: vec![Vec::new(); n],
         };
-        for (f, weight, hard) in &simplified {
-            match f {
-                Formula::Const(true) => {
-                    if !hard {
-                        compiled.always_weight = compiled.always_weight.saturating_add(*weight);
+        let lo: Vec<u32> = compiled.bounds.iter().map(|b| b.0).collect();
+        let hi: Vec<u32> = compiled.bounds.iter().map(|b| b.1).collect();
+        for &(f, weight, hard) in &formulas {
+            let (nodes, kids) = (compiled.nodes.len(), compiled.kids.len());
+            let root = compiled.add(f, false);
+            match compiled.eval3(root, &lo, &hi) {
+                Tri::Unknown => {}
+                decided => {
+                    compiled.nodes.truncate(nodes);
+                    compiled.kids.truncate(kids);
+                    if decided == Tri::True && !hard {
+                        compiled.always_weight = compiled.always_weight.saturating_add(weight);
                     }
-                }
-                Formula::Const(false) => compiled.hard_false |= hard,
-                _ => {
-                    let root = compiled.add(f, false);
-                    let idx = compiled.cons.len() as u32;
-                    let mut seen: Vec<usize> = Vec::new();
-                    f.for_each_atom(&mut |a| {
-                        if let Some((h, _, _)) = as_threshold(a) {
-                            seen.push(h);
-                        }
-                    });
-                    seen.sort_unstable();
-                    seen.dedup();
-                    for h in seen {
-                        compiled.by_hole[h].push(idx);
-                    }
-                    compiled.cons.push(Constraint {
-                        root,
-                        weight: *weight,
-                        hard: *hard,
-                    });
-                    compiled.hard_count += usize::from(*hard);
+                    compiled.hard_false |= hard && decided == Tri::False;
+                    continue;
                 }
             }
+            let idx = compiled.cons.len() as u32;
+            let mut seen: Vec<usize> = Vec::new();
+            f.for_each_atom(&mut |a| {
+                if let Some((h, _, _)) = as_threshold(a) {
+                    seen.push(h);
+                }
+            });
+            seen.sort_unstable();
+            seen.dedup();
+            for h in seen {
+                compiled.by_hole[h].push(idx);
+            }
+            compiled.cons.push(Constraint { root, weight, hard });
+            compiled.hard_count += usize::from(hard);
         }
         Ok(compiled)
     }

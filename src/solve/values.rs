@@ -119,8 +119,8 @@ pub fn interval(cs: &[f64], a: u32, b: u32) -> Interval {
 fn choose_for(c: &Compiled, h: usize, a: u32, b: u32, iv: &Interval) -> f64 {
     let flags = &c.in_constraint[h];
     // The constant at an end of the run, if the run ends at a constant.
-    let lo_const = (a > 0).then(|| ((a - 1) / 2) as usize);
-    let hi_const = (b < 2 * flags.len() as u32).then(|| (b / 2) as usize);
+    let lo_const = (a > 0).then_some((a.saturating_sub(1) / 2) as usize);
+    let hi_const = (b < 2 * flags.len() as u32).then_some((b / 2) as usize);
     let real_end = |i: Option<usize>| i.is_some_and(|i| flags[i]);
     let mut rule = *iv;
     if !real_end(lo_const) {
