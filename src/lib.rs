@@ -15,6 +15,7 @@ pub mod fsutil;
 pub mod holes;
 pub mod ir;
 pub mod load;
+pub mod solve;
 pub mod source;
 pub mod stdlib;
 pub mod syntax;
