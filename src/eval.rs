@@ -25,6 +25,12 @@ pub trait FeatureSource {
     /// The value the `terrain` field uses for a terrain class; `None` when the scene does
     /// not know the class (no pixel can then be on it).
     fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32>;
+    /// A one-location source (a feature-vector demonstration) may know a feature more
+    /// precisely than `f32`; learning uses it so thresholds next to a data point are
+    /// decided as the data says.
+    fn exact(&self, _feature: &FeatureRef) -> Option<f64> {
+        None
+    }
 }
 
 /// A label per pixel, row-major, indices into `labels`.

@@ -8,14 +8,18 @@
 
 pub mod check;
 pub mod cli;
+pub mod demos;
 pub mod diagnostics;
 pub mod eval;
 pub mod format;
 pub mod fsutil;
 pub mod holes;
 pub mod ir;
+pub mod learn;
 pub mod load;
+pub mod partial;
 pub mod solve;
 pub mod source;
 pub mod stdlib;
 pub mod syntax;
+pub mod writeback;

@@ -1,0 +1,252 @@
+//! `synapse learn PROGRAM --demos FILE [-o OUT | --write] [--format json]`
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use serde_json::json;
+
+use super::{compile_file, report, LibraryArgs, LoadFailure, OutputFormat};
+use super::{EXIT_INPUT_ERROR, EXIT_OK, EXIT_USAGE};
+use crate::demos;
+use crate::diagnostics::{codes, Diagnostic};
+use crate::fsutil::write_atomic;
+use crate::learn::{learn, pick_preference, LearnOptions, LearnResult};
+use crate::solve::{Backend, Interval, Limits};
+use crate::writeback::{number, write_back, NewValue};
+
+#[derive(clap::Args, Debug)]
+pub struct LearnArgs {
+    /// The sketch (or a learned program, to learn again).
+    pub program: PathBuf,
+    /// Demonstrations file (TOML, see the README).
+    #[arg(long, value_name = "FILE")]
+    pub demos: PathBuf,
+    /// Write the learned program here.
+    #[arg(short, long, value_name = "OUT", conflicts_with = "write")]
+    pub output: Option<PathBuf>,
+    /// Write the learned program back into PROGRAM.
+    #[arg(long)]
+    pub write: bool,
+    /// Which preference to learn, when the program has several.
+    #[arg(long)]
+    pub preference: Option<String>,
+    /// Solver: auto (exact when the shape allows, else z3), exact or z3.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub solver: SolverChoice,
+    /// Time limit for the solver, in seconds; the best program found so far is kept.
+    #[arg(long, default_value_t = 30.0)]
+    pub time_limit: f64,
+    /// Memory limit for z3, in MB.
+    #[arg(long, default_value_t = 4096)]
+    pub memory_limit: u64,
+    /// Weight newer demonstrations more: the weight halves every N demonstrations back.
+    #[arg(long, value_name = "N")]
+    pub recency_half_life: Option<f64>,
+    #[arg(long, value_enum, default_value_t)]
+    pub format: OutputFormat,
+    #[command(flatten)]
+    pub lib: LibraryArgs,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SolverChoice {
+    Auto,
+    Exact,
+    Z3,
+}
+
+pub fn run(args: LearnArgs) -> i32 {
+    let compiled = match compile_file(&args.program, &args.lib) {
+        Ok(c) => c,
+        Err(LoadFailure::Io(m)) => return super::usage_error(&m),
+        Err(LoadFailure::NotUtf8(f)) => {
+            report(&f.1, &[f.0], args.format);
+            return EXIT_INPUT_ERROR;
+        }
+    };
+    if compiled.has_errors() {
+        report(&compiled.sources, &compiled.diagnostics, args.format);
+        return EXIT_INPUT_ERROR;
+    }
+    let fail = |d: Diagnostic| {
+        report(&compiled.sources, &[d], args.format);
+        EXIT_INPUT_ERROR
+    };
+    let program = &compiled.checked.program;
+    let pref = match pick_preference(program, args.preference.as_deref()) {
+        Ok(p) => p,
+        Err(d) => return fail(d),
+    };
+    if !args.demos.exists() {
+        return super::usage_error(&format!("cannot read {}: no such file", args.demos.display()));
+    }
+    let demos = match demos::load(&args.demos, &program.preferences[pref].labels) {
+        Ok(d) => d,
+        Err(d) => return fail(d),
+    };
+    let options = LearnOptions {
+        backend: match args.solver {
+            SolverChoice::Auto => Backend::Auto,
+            SolverChoice::Exact => Backend::Exact,
+            SolverChoice::Z3 => Backend::Z3,
+        },
+        limits: Limits {
+            time: Duration::from_secs_f64(args.time_limit.max(0.001)),
+            memory_mb: args.memory_limit,
+        },
+        recency_half_life: args.recency_half_life,
+    };
+    let scenes = super::scenes::SceneDirs::new(program);
+    let result = match learn(program, pref, &demos, &scenes, &options) {
+        Ok(r) => r,
+        Err(d) => return fail(d),
+    };
+    let mut warnings = Vec::new();
+    if !result.solution.optimal {
+        warnings.push(
+            Diagnostic::warning(
+                codes::SOLVER_TIMEOUT,
+                format!("the solver stopped at its time limit ({} s); this is the best program found so far", args.time_limit),
+            )
+            .with_hint("raise --time-limit for a proven optimum"),
+        );
+    }
+    let missed: Vec<&str> = result.demos.iter().filter(|d| !d.satisfied()).map(|d| d.id.as_str()).collect();
+    if !missed.is_empty() {
+        warnings.push(
+            Diagnostic::warning(
+                codes::UNSATISFIED_DEMOS,
+                format!(
+                    "no values of the holes satisfy every demonstration; the learned program misses {}: {}",
+                    missed.len(),
+                    missed.join(", ")
+                ),
+            )
+            .with_hint("`synapse explain PROGRAM --demos FILE` says why, demonstration by demonstration"),
+        );
+    }
+    let values: BTreeMap<String, NewValue> = result
+        .holes
+        .iter()
+        .map(|h| {
+            (
+                h.name.trim_start_matches('?').to_string(),
+                NewValue {
+                    value: h.value,
+                    interval: Some(h.interval),
+                },
+            )
+        })
+        .collect();
+    let summary = format!(
+        "Learned by `synapse learn` from {} demonstrations ({} satisfied, {} of {} labelled pixels).",
+        result.demos.len(),
+        result.satisfied_demos(),
+        result.satisfied_pixels(),
+        result.labelled_pixels
+    );
+    let source = args.demos.display().to_string();
+    let text = match write_back(&compiled, &values, &source, &summary) {
+        Ok(t) => t,
+        Err(d) => return fail(d),
+    };
+    let target = if args.write { Some(args.program.clone()) } else { args.output.clone() };
+    if let Some(path) = &target {
+        if let Err(e) = write_atomic(path, text.as_bytes()) {
+            return super::usage_error(&format!("cannot write {}: {e}", path.display()));
+        }
+    }
+    match args.format {
+        OutputFormat::Json => println!("{}", serde_json::to_string_pretty(&to_json(&result, target.is_none().then_some(&text))).unwrap_or_default()),
+        OutputFormat::Text => {
+            print_text(&result);
+            if target.is_none() {
+                println!("\n{text}");
+            }
+        }
+    }
+    if !warnings.is_empty() {
+        report(&compiled.sources, &warnings, OutputFormat::Text);
+    }
+    let _ = EXIT_USAGE;
+    EXIT_OK
+}
+
+fn interval_json(i: &Interval) -> serde_json::Value {
+    let end = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    json!([end(i.lo), end(i.hi)])
+}
+
+fn to_json(r: &LearnResult, program: Option<&String>) -> serde_json::Value {
+    let holes: serde_json::Map<String, serde_json::Value> = r
+        .holes
+        .iter()
+        .map(|h| {
+            (
+                h.name.trim_start_matches('?').to_string(),
+                json!({
+                    "value": h.value,
+                    "interval": interval_json(&h.interval),
+                    "interval_closed": [h.interval.lo_closed, h.interval.hi_closed],
+                    "type": h.ty.to_string(),
+                }),
+            )
+        })
+        .collect();
+    let mut v = json!({
+        "preference": r.preference,
+        "satisfied": r.satisfied_demos(),
+        "total": r.demos.len(),
+        "pixels": {"satisfied": r.satisfied_pixels(), "total": r.labelled_pixels},
+        "holes": holes,
+        "unsatisfied": r.demos.iter().filter(|d| !d.satisfied()).map(|d| json!({"id": d.id, "label": d.label, "pixels": d.pixels, "satisfied_pixels": d.satisfied_pixels})).collect::<Vec<_>>(),
+        "optimal": r.solution.optimal,
+        "solver": format!("{:?}", r.solution.backend).to_lowercase(),
+        "constraints": r.constraints,
+        "seconds": r.solution.stats.elapsed.as_secs_f64(),
+    });
+    if let Some(p) = program {
+        v["program"] = json!(p);
+    }
+    v
+}
+
+fn print_text(r: &LearnResult) {
+    println!(
+        "learned `{}`: {} of {} demonstrations satisfied ({} of {} labelled pixels), {} solver{}",
+        r.preference,
+        r.satisfied_demos(),
+        r.demos.len(),
+        r.satisfied_pixels(),
+        r.labelled_pixels,
+        format!("{:?}", r.solution.backend).to_lowercase(),
+        if r.solution.optimal { ", optimal" } else { ", time limit reached" }
+    );
+    let width = r.holes.iter().map(|h| h.name.len()).max().unwrap_or(0);
+    for h in &r.holes {
+        let unit = match h.ty {
+            crate::check::types::Type::Meters => " m",
+            crate::check::types::Type::Degrees => " deg",
+            _ => "",
+        };
+        let i = &h.interval;
+        println!(
+            "  {:width$} = {}{unit}   optimal {}{} .. {}{}",
+            h.name,
+            number(h.value),
+            if i.lo_closed { "[" } else { "(" },
+            number(i.lo),
+            number(i.hi),
+            if i.hi_closed { "]" } else { ")" },
+        );
+    }
+    for d in r.demos.iter().filter(|d| !d.satisfied()) {
+        println!(
+            "  not satisfied: demonstration {} ({}{})",
+            d.id,
+            d.label.as_deref().unwrap_or("mixed labels"),
+            if d.pixels > 1 { format!(", {} of {} pixels right", d.satisfied_pixels, d.pixels) } else { String::new() }
+        );
+    }
+}

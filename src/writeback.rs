@@ -1,0 +1,179 @@
+//! Writing learned values back into a program's text.
+//!
+//! The rules keep their holes; anonymous `?` become their canonical names (`?_1`, …) so
+//! that later edits cannot renumber them; every `learned` block (with the doc comment just
+//! above it) is replaced by one block at the end of the file listing each hole's value,
+//! its optimal interval and the demonstrations it came from. Values of holes that were not
+//! learned this time (e.g. of another preference) are kept. The result is formatted and
+//! re-checked before it is returned, so a caller never writes a program that does not check.
+
+use std::collections::BTreeMap;
+
+use crate::check::types::Type;
+use crate::diagnostics::{codes, Diagnostic};
+use crate::format::format;
+use crate::holes::HoleTable;
+use crate::load::Compiled;
+use crate::solve::Interval;
+use crate::syntax::ast::Item;
+use crate::syntax::{parse_file, Parsed};
+
+/// One hole's learned value, in the hole's canonical unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewValue {
+    pub value: f64,
+    pub interval: Option<Interval>,
+}
+
+/// Returns the program text with `values` (by hole name, without `?`) written back.
+pub fn write_back(
+    compiled: &Compiled,
+    values: &BTreeMap<String, NewValue>,
+    source: &str,
+    summary: &str,
+) -> Result<String, Diagnostic> {
+    let Some(parsed) = compiled.root_parsed() else {
+        return Err(Diagnostic::error(codes::SOLVER_FAILED, "no program to write"));
+    };
+    let root = compiled.root();
+    let text = compiled.sources.text(root);
+    let holes = &compiled.checked.program.holes;
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    // Anonymous holes get their canonical names.
+    for hole in holes.holes.iter().filter(|h| h.anonymous) {
+        for (file, span) in &hole.uses {
+            if *file == root {
+                edits.push((span.start..span.start + 1, format!("?{}", hole.name)));
+            }
+        }
+    }
+    // Old learned blocks go, with their doc comments.
+    for item in &parsed.module.items {
+        if let Item::Learned(block) = item {
+            let start = doc_start(parsed, text, block.span.start);
+            edits.push((start..block.span.end, String::new()));
+        }
+    }
+    edits.sort_by_key(|(r, _)| r.start);
+    let mut out = String::with_capacity(text.len() + 512);
+    let mut at = 0;
+    for (range, replacement) in edits {
+        if range.start < at {
+            continue;
+        }
+        out.push_str(&text[at..range.start]);
+        out.push_str(&replacement);
+        at = range.end;
+    }
+    out.push_str(&text[at..]);
+    let block = learned_block(holes, values, source, summary);
+    if !block.is_empty() {
+        out.push_str("\n\n");
+        out.push_str(&block);
+    }
+    let reparsed = parse_file(0, &out);
+    let formatted = format(&reparsed, &out).ok_or_else(|| {
+        Diagnostic::error(codes::SOLVER_FAILED, "internal error: the learned program does not parse")
+    })?;
+    let check = crate::load::compile_str("learned.syn", &formatted);
+    if check.has_errors() {
+        // Imports relative to the file may not resolve from memory; only report
+        // problems the rewrite could have caused.
+        let ours = check
+            .diagnostics
+            .iter()
+            .any(|d| d.is_error() && d.code != codes::UNKNOWN_IMPORT && d.code != codes::UNKNOWN_NAME && d.code != codes::UNKNOWN_CLASS);
+        if ours {
+            return Err(Diagnostic::error(codes::SOLVER_FAILED, "internal error: the learned program does not check"));
+        }
+    }
+    Ok(formatted)
+}
+
+/// Start of the `///` comment lines directly above `start` (or `start` itself).
+fn doc_start(parsed: &Parsed, text: &str, start: usize) -> usize {
+    let mut begin = start;
+    for c in parsed.comments.iter().rev() {
+        if c.span.end > begin {
+            continue;
+        }
+        let between = &text[c.span.end..begin];
+        if c.kind == crate::syntax::lexer::CommentKind::Doc && between.trim().is_empty() && between.matches('\n').count() <= 1 {
+            begin = c.span.start;
+        } else {
+            break;
+        }
+    }
+    begin
+}
+
+fn learned_block(holes: &HoleTable, values: &BTreeMap<String, NewValue>, source: &str, summary: &str) -> String {
+    let mut lines = Vec::new();
+    for hole in &holes.holes {
+        let (value, interval) = match values.get(&hole.name) {
+            Some(v) => (v.value, v.interval),
+            None => match &hole.learned {
+                Some(l) => (l.value, l.optimal.map(|(lo, hi)| Interval { lo, hi, lo_closed: true, hi_closed: true })),
+                None => continue,
+            },
+        };
+        let unit = match hole.ty {
+            Type::Meters => " m",
+            Type::Degrees => " deg",
+            _ => "",
+        };
+        let mut line = format!("    ?{} = {}{unit}", hole.name, number(value));
+        if let Some(i) = interval {
+            line.push_str(&format!(" optimal {} .. {}", number(i.lo), number(i.hi)));
+        }
+        lines.push(line);
+    }
+    if lines.is_empty() {
+        return String::new();
+    }
+    let quoted = source.replace('\\', "/").replace('"', "'");
+    format!("/// {summary}\nlearned from \"{quoted}\" {{\n{}\n}}\n", lines.join("\n"))
+}
+
+/// A number as `.syn` text: short, exact enough, `inf` for infinity.
+pub fn number(v: f64) -> String {
+    if v.is_infinite() {
+        return if v > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if v.is_nan() {
+        return "0".into();
+    }
+    let rounded = (v * 1e6).round() / 1e6;
+    let s = format!("{rounded}");
+    if s.contains('e') {
+        format!("{rounded:.6}")
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::compile_str;
+
+    #[test]
+    fn writes_values_and_names_anonymous_holes() {
+        let text = "domain { objects car terrains road }\n\npreference p -> {ok, no} {\n    ok when distance_to(car) > ? and slope < ?s\n    no otherwise\n}\n\n/// old\nlearned {\n    ?s = 1 deg\n}\n";
+        let c = compile_str("p.syn", text);
+        assert!(!c.has_errors());
+        let mut values = BTreeMap::new();
+        values.insert(
+            "_1".to_string(),
+            NewValue { value: 2.5, interval: Some(Interval { lo: 2.0, hi: 3.0, lo_closed: false, hi_closed: true }) },
+        );
+        let out = write_back(&c, &values, "demos.toml", "Learned from 3 demonstrations.").unwrap();
+        assert!(out.contains("distance_to(car) > ?_1"), "{out}");
+        assert!(out.contains("?_1 = 2.5 m optimal 2 .. 3"), "{out}");
+        assert!(out.contains("?s  = 1 deg"), "{out}");
+        assert!(!out.contains("/// old"), "{out}");
+        let again = compile_str("p.syn", &out);
+        assert!(!again.has_errors());
+        assert_eq!(again.checked.program.holes.by_name("_1").unwrap().learned.as_ref().unwrap().value, 2.5);
+    }
+}
