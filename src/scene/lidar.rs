@@ -9,7 +9,9 @@
 //! Extrinsics files give a translation `T12.T1` (X, Y, Z in centimetres) and rotations
 //! `T23.R1 … R4`, each either `{axis, alpha}` (degrees) or a 4×4 matrix. A LiDAR point `p`
 //! goes to the camera frame as `R4 · R3 · R2 · R1 · (p − T1)`: the translation moves the
-//! origin to the camera, then the rotations apply in file order.
+//! origin to the camera, then the rotations apply in file order. An `{axis, alpha}` step
+//! turns the *frame* by `alpha` about `axis` (so `Y, 14` pitches the camera 14° down),
+//! which turns points by `−alpha`; matrix steps map point coordinates as written.
 
 use super::yaml::{parse_yaml, Yaml};
 use super::Intrinsics;
@@ -243,7 +245,8 @@ fn rotation_of(step: &Yaml) -> Result<[[f32; 3]; 3], String> {
         .get("alpha")
         .and_then(Yaml::as_f64)
         .ok_or("missing or non-numeric `alpha`")?;
-    let (s, c) = (alpha as f32).to_radians().sin_cos();
+    // The angles rotate the *frame*; points therefore turn the opposite way.
+    let (s, c) = (-alpha as f32).to_radians().sin_cos();
     match axis {
         "X" | "x" => Ok([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]),
         "Y" | "y" => Ok([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]),
