@@ -8,4 +8,5 @@
 
 pub mod diagnostics;
 pub mod scene;
+pub mod scenegen;
 pub mod source;

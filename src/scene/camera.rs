@@ -68,6 +68,13 @@ impl Camera {
         [(u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0]
     }
 
+    /// The ground-frame direction of a pixel's ray (un-normalised; its camera z is 1, so
+    /// the ray parameter is the optical depth).
+    #[inline]
+    pub fn ray_ground(&self, u: f32, v: f32) -> [f32; 3] {
+        self.rotate_to_ground(self.ray_camera(u, v))
+    }
+
     /// Rotates a camera-frame vector into the ground frame (no translation).
     #[inline]
     pub fn rotate_to_ground(&self, p: [f32; 3]) -> [f32; 3] {

@@ -151,6 +151,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| SceneError::io(path, e))?;
     tmp.write_all(bytes).map_err(|e| SceneError::io(path, e))?;
+    // Temporary files are private (0600); scene files are ordinary files.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| SceneError::io(path, e))?;
+    }
     tmp.persist(path)
         .map_err(|e| SceneError::io(path, e.error))?;
     Ok(())
