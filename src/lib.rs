@@ -18,6 +18,8 @@ pub mod ir;
 pub mod learn;
 pub mod load;
 pub mod partial;
+pub mod scene;
+pub mod scenegen;
 pub mod solve;
 pub mod source;
 pub mod stdlib;
