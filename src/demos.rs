@@ -122,11 +122,25 @@ fn invalid(file: &Path, message: impl Into<String>) -> Diagnostic {
 /// Reads and validates a demonstrations file. `labels` is the preference's label set;
 /// mask files are decoded here (their k-th value is the k-th label).
 pub fn load(path: &Path, labels: &[String]) -> Result<Vec<Demo>, Diagnostic> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| invalid(path, format!("cannot read the demonstrations file {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        invalid(
+            path,
+            format!(
+                "cannot read the demonstrations file {}: {e}",
+                path.display()
+            ),
+        )
+    })?;
     let file: DemoFile = toml::from_str(&text).map_err(|e| {
-        invalid(path, format!("{} is not a valid demonstrations file: {}", path.display(), e.message()))
-            .with_hint("see the format in the README (`[[demo]]` tables)")
+        invalid(
+            path,
+            format!(
+                "{} is not a valid demonstrations file: {}",
+                path.display(),
+                e.message()
+            ),
+        )
+        .with_hint("see the format in the README (`[[demo]]` tables)")
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     file.demos
@@ -136,7 +150,13 @@ pub fn load(path: &Path, labels: &[String]) -> Result<Vec<Demo>, Diagnostic> {
         .collect()
 }
 
-fn validate(path: &Path, base: &Path, index: usize, spec: &DemoSpec, labels: &[String]) -> Result<Demo, Diagnostic> {
+fn validate(
+    path: &Path,
+    base: &Path,
+    index: usize,
+    spec: &DemoSpec,
+    labels: &[String],
+) -> Result<Demo, Diagnostic> {
     let id = spec.id.clone().unwrap_or_else(|| format!("#{}", index + 1));
     let check_label = |l: &str| -> Result<String, Diagnostic> {
         if labels.iter().any(|x| x == l) {
@@ -150,14 +170,19 @@ fn validate(path: &Path, base: &Path, index: usize, spec: &DemoSpec, labels: &[S
     };
     let weight = spec.weight.unwrap_or(1.0);
     if !(weight.is_finite() && weight > 0.0) {
-        return Err(invalid(path, format!("demonstration {id} has weight {weight}; weights must be positive")));
+        return Err(invalid(
+            path,
+            format!("demonstration {id} has weight {weight}; weights must be positive"),
+        ));
     }
     let kind = match (&spec.features, &spec.scene) {
         (Some(features), None) => {
-            let label = spec
-                .label
-                .as_deref()
-                .ok_or_else(|| invalid(path, format!("demonstration {id} has features but no `label`")))?;
+            let label = spec.label.as_deref().ok_or_else(|| {
+                invalid(
+                    path,
+                    format!("demonstration {id} has features but no `label`"),
+                )
+            })?;
             DemoKind::Features {
                 label: check_label(label)?,
                 features: features.clone(),
@@ -167,17 +192,25 @@ fn validate(path: &Path, base: &Path, index: usize, spec: &DemoSpec, labels: &[S
             let scene = base.join(scene);
             match (&spec.points, &spec.mask) {
                 (Some(points), None) => {
-                    let label = spec
-                        .label
-                        .as_deref()
-                        .ok_or_else(|| invalid(path, format!("demonstration {id} has points but no `label`")))?;
+                    let label = spec.label.as_deref().ok_or_else(|| {
+                        invalid(
+                            path,
+                            format!("demonstration {id} has points but no `label`"),
+                        )
+                    })?;
                     let label = check_label(label)?;
                     if points.is_empty() {
-                        return Err(invalid(path, format!("demonstration {id} has an empty `points` list")));
+                        return Err(invalid(
+                            path,
+                            format!("demonstration {id} has an empty `points` list"),
+                        ));
                     }
                     DemoKind::Pixels {
                         scene,
-                        pixels: points.iter().map(|[x, y]| (*x, *y, label.clone())).collect(),
+                        pixels: points
+                            .iter()
+                            .map(|[x, y]| (*x, *y, label.clone()))
+                            .collect(),
                         mask: None,
                     }
                 }
@@ -193,7 +226,9 @@ fn validate(path: &Path, base: &Path, index: usize, spec: &DemoSpec, labels: &[S
                 _ => {
                     return Err(invalid(
                         path,
-                        format!("demonstration {id} on a scene needs exactly one of `points` or `mask`"),
+                        format!(
+                            "demonstration {id} on a scene needs exactly one of `points` or `mask`"
+                        ),
                     ))
                 }
             }
@@ -213,11 +248,18 @@ fn validate(path: &Path, base: &Path, index: usize, spec: &DemoSpec, labels: &[S
     })
 }
 
-fn read_mask(path: &Path, labels: &[String], id: &str) -> Result<Vec<(u32, u32, String)>, Diagnostic> {
+fn read_mask(
+    path: &Path,
+    labels: &[String],
+    id: &str,
+) -> Result<Vec<(u32, u32, String)>, Diagnostic> {
     let img = image::open(path)
         .map_err(|e| {
-            Diagnostic::error(codes::DEMOS_INVALID, format!("cannot read the label mask {}: {e}", path.display()))
-                .with_note(format!("for demonstration {id}"))
+            Diagnostic::error(
+                codes::DEMOS_INVALID,
+                format!("cannot read the label mask {}: {e}", path.display()),
+            )
+            .with_note(format!("for demonstration {id}"))
         })?
         .to_luma8();
     let mut pixels = Vec::new();
@@ -265,7 +307,10 @@ impl FeatureSource for FeatureVector<'_> {
         let value = self.features.get(&key).ok_or_else(|| {
             Diagnostic::error(
                 codes::DEMOS_INVALID,
-                format!("demonstration {} does not give `{key}`, which the program uses", self.id),
+                format!(
+                    "demonstration {} does not give `{key}`, which the program uses",
+                    self.id
+                ),
             )
             .with_hint(format!("add `\"{key}\" = …` to its features"))
         })?;
@@ -285,7 +330,12 @@ impl FeatureSource for FeatureVector<'_> {
 
     fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
         match kind {
-            ClassKind::Terrain => self.domain.terrains.iter().position(|c| c == name).map(|i| i as f32),
+            ClassKind::Terrain => self
+                .domain
+                .terrains
+                .iter()
+                .position(|c| c == name)
+                .map(|i| i as f32),
             ClassKind::Object => None,
         }
     }
@@ -301,28 +351,50 @@ impl FeatureSource for FeatureVector<'_> {
 /// Converts the paper's SSR files (`NNN.json`) to demonstrations: terrain ids become
 /// names, 1111 ("no such object") becomes `"absent"`, the sentence is kept.
 pub fn import_ssr(dir: &Path) -> Result<DemoFile, Diagnostic> {
-    const TERRAINS: [&str; 8] = ["sidewalk", "grass", "speedway", "tiles", "bricks", "road", "nat", "rest"];
+    const TERRAINS: [&str; 8] = [
+        "sidewalk", "grass", "speedway", "tiles", "bricks", "road", "nat", "rest",
+    ];
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| Diagnostic::error(codes::DEMOS_INVALID, format!("cannot read {}: {e}", dir.display())))?
+        .map_err(|e| {
+            Diagnostic::error(
+                codes::DEMOS_INVALID,
+                format!("cannot read {}: {e}", dir.display()),
+            )
+        })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(Diagnostic::error(codes::DEMOS_INVALID, format!("{} has no .json files", dir.display())));
+        return Err(Diagnostic::error(
+            codes::DEMOS_INVALID,
+            format!("{} has no .json files", dir.display()),
+        ));
     }
     let mut demos = Vec::new();
     for file in files {
-        let bad = |what: String| Diagnostic::error(codes::DEMOS_INVALID, format!("{}: {what}", file.display()));
+        let bad = |what: String| {
+            Diagnostic::error(codes::DEMOS_INVALID, format!("{}: {what}", file.display()))
+        };
         let text = std::fs::read_to_string(&file).map_err(|e| bad(format!("cannot read: {e}")))?;
-        let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
-        let label = json["label"].as_str().ok_or_else(|| bad("no `label`".into()))?.to_lowercase();
-        let raw = json["ldips_features"].as_object().ok_or_else(|| bad("no `ldips_features`".into()))?;
+        let json: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        let label = json["label"]
+            .as_str()
+            .ok_or_else(|| bad("no `label`".into()))?
+            .to_lowercase();
+        let raw = json["ldips_features"]
+            .as_object()
+            .ok_or_else(|| bad("no `ldips_features`".into()))?;
         let mut features = BTreeMap::new();
         for (name, value) in raw {
-            let number = value.as_f64().ok_or_else(|| bad(format!("feature `{name}` is not a number")))?;
+            let number = value
+                .as_f64()
+                .ok_or_else(|| bad(format!("feature `{name}` is not a number")))?;
             let (key, v) = if name == "terrain" {
-                let t = TERRAINS.get(number as usize).ok_or_else(|| bad(format!("unknown terrain id {number}")))?;
+                let t = TERRAINS
+                    .get(number as usize)
+                    .ok_or_else(|| bad(format!("unknown terrain id {number}")))?;
                 ("terrain".to_string(), FeatureValue::Text(t.to_string()))
             } else if name == "in_the_way" {
                 ("in_the_way".to_string(), FeatureValue::Bool(number != 0.0))
@@ -375,7 +447,11 @@ mod tests {
         assert_eq!(demos[0].label(), Some("safe"));
         std::fs::write(&path, "[[demo]]\nlabel = \"maybe\"\nfeatures = {}\n").unwrap();
         let err = load(&path, &labels).unwrap_err();
-        assert!(err.message.contains("not one of the preference's labels"), "{}", err.message);
+        assert!(
+            err.message.contains("not one of the preference's labels"),
+            "{}",
+            err.message
+        );
         std::fs::write(&path, "[[demo]]\nlabel = \"safe\"\n").unwrap();
         assert!(load(&path, &labels).is_err());
         std::fs::write(&path, "not toml [").unwrap();

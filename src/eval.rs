@@ -289,6 +289,49 @@ fn arith(op: ArithOp, a: &Value, b: &Value, n: usize) -> Value {
     }
 }
 
+/// A loaded scene provides the builtin features through its (lazily computed, cached)
+/// feature fields.
+impl FeatureSource for crate::scene::Scene {
+    fn shape(&self) -> (usize, usize) {
+        (self.height() as usize, self.width() as usize)
+    }
+
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        let key = crate::scene::FeatureKey::parse(&feature.to_string()).ok_or_else(|| {
+            Diagnostic::error(
+                codes::UNSUPPORTED_FEATURE,
+                format!("scenes do not provide the builtin feature `{feature}`"),
+            )
+            .with_hint(
+                "declare only the builtins of the standard library, or compute it into a scene map",
+            )
+        })?;
+        self.feature(&key).map_err(Diagnostic::from)
+    }
+
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        match kind {
+            ClassKind::Terrain => self.terrain_id(name).map(f32::from),
+            ClassKind::Object => None,
+        }
+    }
+}
+
+impl<T: FeatureSource + ?Sized> FeatureSource for Arc<T> {
+    fn shape(&self) -> (usize, usize) {
+        (**self).shape()
+    }
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        (**self).field(feature)
+    }
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        (**self).class_value(kind, name)
+    }
+    fn exact(&self, feature: &FeatureRef) -> Option<f64> {
+        (**self).exact(feature)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -36,7 +36,10 @@ impl SceneProvider for NoScenes {
     fn open(&self, dir: &Path) -> Result<Box<dyn FeatureSource + '_>, Diagnostic> {
         Err(Diagnostic::error(
             codes::DEMOS_INVALID,
-            format!("cannot open scene {}: scenes are not available here", dir.display()),
+            format!(
+                "cannot open scene {}: scenes are not available here",
+                dir.display()
+            ),
         ))
     }
 }
@@ -107,11 +110,17 @@ impl LearnResult {
 pub fn pick_preference(program: &Program, name: Option<&str>) -> Result<usize, Diagnostic> {
     match name {
         Some(n) => program.preference(n).map(|(i, _)| i).ok_or_else(|| {
-            Diagnostic::error(codes::AMBIGUOUS_PREFERENCE, format!("the program has no preference `{n}`"))
+            Diagnostic::error(
+                codes::AMBIGUOUS_PREFERENCE,
+                format!("the program has no preference `{n}`"),
+            )
         }),
         None => match program.preferences.len() {
             1 => Ok(0),
-            0 => Err(Diagnostic::error(codes::AMBIGUOUS_PREFERENCE, "the program defines no preference")),
+            0 => Err(Diagnostic::error(
+                codes::AMBIGUOUS_PREFERENCE,
+                "the program defines no preference",
+            )),
             _ => Err(Diagnostic::error(
                 codes::AMBIGUOUS_PREFERENCE,
                 "the program defines several preferences; choose one with --preference NAME",
@@ -139,7 +148,12 @@ pub fn build_residuals(
 ) -> Result<Residuals, Diagnostic> {
     let hole_ids = lowered.holes();
     let evaluator = PartialEvaluator::new(lowered, &hole_ids);
-    let label_index: HashMap<&str, usize> = lowered.labels.iter().enumerate().map(|(i, l)| (l.as_str(), i)).collect();
+    let label_index: HashMap<&str, usize> = lowered
+        .labels
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.as_str(), i))
+        .collect();
     let mut merger = Merger::new();
     let mut demo_constraints = Vec::with_capacity(demos.len());
     let mut labelled_pixels = 0usize;
@@ -181,7 +195,8 @@ pub fn build_residuals(
                         ));
                     }
                     let pixel = *y as usize * fields.width + *x as usize;
-                    let formula = evaluator.residual(&fields, pixel, label_index[label.as_str()])?;
+                    let formula =
+                        evaluator.residual(&fields, pixel, label_index[label.as_str()])?;
                     *counts.entry(merger.add(&formula, weight, i)).or_default() += 1;
                     labelled_pixels += 1;
                 }
@@ -225,13 +240,15 @@ pub fn learn(
     options: &LearnOptions,
 ) -> Result<LearnResult, Diagnostic> {
     if demos.is_empty() {
-        return Err(Diagnostic::error(codes::DEMOS_INVALID, "there are no demonstrations to learn from"));
+        return Err(Diagnostic::error(
+            codes::DEMOS_INVALID,
+            "there are no demonstrations to learn from",
+        ));
     }
     let lowered = lower(program, pref)?;
     let residuals = build_residuals(program, &lowered, demos, scenes, options)?;
-    let mut solution = solve::solve(&residuals.problem, options.backend, &options.limits).map_err(|e| {
-        Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}"))
-    })?;
+    let mut solution = solve::solve(&residuals.problem, options.backend, &options.limits)
+        .map_err(|e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")))?;
     keep_previous_values(program, &residuals, &mut solution);
     let holes = residuals
         .hole_ids
@@ -264,7 +281,11 @@ fn outcomes(demos: &[Demo], residuals: &Residuals, satisfied: &[bool]) -> Vec<De
             id: d.id.clone(),
             label: d.label().map(str::to_string),
             pixels: cons.iter().map(|(_, n)| n).sum(),
-            satisfied_pixels: cons.iter().filter(|(c, _)| satisfied[*c]).map(|(_, n)| n).sum(),
+            satisfied_pixels: cons
+                .iter()
+                .filter(|(c, _)| satisfied[*c])
+                .map(|(_, n)| n)
+                .sum(),
         })
         .collect()
 }
@@ -307,7 +328,10 @@ pub fn evaluate_demos(
     if !unfilled.is_empty() {
         return Err(Diagnostic::error(
             codes::UNFILLED_HOLES,
-            format!("the program has holes with no value: {}", unfilled.join(", ")),
+            format!(
+                "the program has holes with no value: {}",
+                unfilled.join(", ")
+            ),
         )
         .with_hint("learn them first with `synapse learn`"));
     }
@@ -315,7 +339,13 @@ pub fn evaluate_demos(
     let values: Vec<f64> = residuals
         .hole_ids
         .iter()
-        .map(|h| program.holes.holes[*h].learned.as_ref().map(|l| l.value).unwrap_or(f64::NAN))
+        .map(|h| {
+            program.holes.holes[*h]
+                .learned
+                .as_ref()
+                .map(|l| l.value)
+                .unwrap_or(f64::NAN)
+        })
         .collect();
     let (_, satisfied) = residuals.problem.evaluate(&values);
     Ok(outcomes(demos, &residuals, &satisfied))

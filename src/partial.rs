@@ -71,7 +71,12 @@ impl<'a> PartialEvaluator<'a> {
                 _ => None,
             });
             class_values.push(match node {
-                Node::Class(kind, name) => Some(scene.class_value(*kind, name).map(f64::from).unwrap_or(f64::NAN)),
+                Node::Class(kind, name) => Some(
+                    scene
+                        .class_value(*kind, name)
+                        .map(f64::from)
+                        .unwrap_or(f64::NAN),
+                ),
                 _ => None,
             });
         }
@@ -87,7 +92,12 @@ impl<'a> PartialEvaluator<'a> {
     }
 
     /// The residual formula for `pixel` (row-major index) being labelled `label`.
-    pub fn residual(&self, demo: &DemoFields, pixel: usize, label: usize) -> Result<Formula, Diagnostic> {
+    pub fn residual(
+        &self,
+        demo: &DemoFields,
+        pixel: usize,
+        label: usize,
+    ) -> Result<Formula, Diagnostic> {
         let values = self.values(demo, pixel)?;
         let mut alternatives = Vec::new();
         let mut earlier_fail: Vec<Formula> = Vec::new();
@@ -186,7 +196,10 @@ impl<'a> PartialEvaluator<'a> {
 }
 
 fn internal(what: &str) -> Diagnostic {
-    Diagnostic::error(codes::SOLVER_FAILED, format!("internal error in partial evaluation: {what}"))
+    Diagnostic::error(
+        codes::SOLVER_FAILED,
+        format!("internal error in partial evaluation: {what}"),
+    )
 }
 
 fn as_formula(v: &PVal) -> Formula {
@@ -225,7 +238,11 @@ fn compare(op: CmpOp, a: &PVal, b: &PVal, f32_semantics: bool) -> Result<PVal, D
     if let (PVal::Num(x), PVal::Num(y)) = (a, b) {
         // Scene fields are f32 and the evaluator compares in f32: match it exactly, so
         // that what learning counts as satisfied is what `run` computes.
-        let (x, y) = if f32_semantics { (*x as f32 as f64, *y as f32 as f64) } else { (*x, *y) };
+        let (x, y) = if f32_semantics {
+            (*x as f32 as f64, *y as f32 as f64)
+        } else {
+            (*x, *y)
+        };
         return Ok(PVal::Num(cmp_of(op).holds(x, y) as u8 as f64));
     }
     match (linear(a), linear(b)) {
@@ -252,9 +269,17 @@ fn compare(op: CmpOp, a: &PVal, b: &PVal, f32_semantics: bool) -> Result<PVal, D
                 if c < 0.0 {
                     cmp = cmp.mirror();
                 }
-                return Ok(PVal::Cond(Formula::Atom(Atom { terms, cmp, constant: constant / c })));
+                return Ok(PVal::Cond(Formula::Atom(Atom {
+                    terms,
+                    cmp,
+                    constant: constant / c,
+                })));
             }
-            Ok(PVal::Cond(Formula::Atom(Atom { terms, cmp, constant })))
+            Ok(PVal::Cond(Formula::Atom(Atom {
+                terms,
+                cmp,
+                constant,
+            })))
         }
         _ => {
             // Conditions compared with `==` / `!=` (e.g. `in_the_way == false`).
@@ -328,7 +353,10 @@ mod tests {
             Ok(Arc::new(Array2::from_elem((1, 1), self.0[&f.to_string()])))
         }
         fn class_value(&self, _: ClassKind, name: &str) -> Option<f32> {
-            ["road", "grass"].iter().position(|t| *t == name).map(|i| i as f32)
+            ["road", "grass"]
+                .iter()
+                .position(|t| *t == name)
+                .map(|i| i as f32)
         }
     }
 
@@ -353,8 +381,14 @@ mod tests {
         // ok ⇔ ?d < 3 ∧ ?s > 2
         for (d, s, want) in [(2.0, 3.0, true), (3.5, 3.0, false), (2.0, 1.0, false)] {
             let mut v = vec![0.0; 2];
-            v[holes.iter().position(|h| c.checked.program.holes.holes[*h].name == "d").unwrap()] = d;
-            v[holes.iter().position(|h| c.checked.program.holes.holes[*h].name == "s").unwrap()] = s;
+            v[holes
+                .iter()
+                .position(|h| c.checked.program.holes.holes[*h].name == "d")
+                .unwrap()] = d;
+            v[holes
+                .iter()
+                .position(|h| c.checked.program.holes.holes[*h].name == "s")
+                .unwrap()] = s;
             assert_eq!(ok.eval(&v), want, "d={d} s={s}");
             let no = pe.residual(&fields, 0, 1).unwrap();
             assert_eq!(no.eval(&v), !want);

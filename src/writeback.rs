@@ -33,7 +33,10 @@ pub fn write_back(
     summary: &str,
 ) -> Result<String, Diagnostic> {
     let Some(parsed) = compiled.root_parsed() else {
-        return Err(Diagnostic::error(codes::SOLVER_FAILED, "no program to write"));
+        return Err(Diagnostic::error(
+            codes::SOLVER_FAILED,
+            "no program to write",
+        ));
     };
     let root = compiled.root();
     let text = compiled.sources.text(root);
@@ -73,18 +76,26 @@ pub fn write_back(
     }
     let reparsed = parse_file(0, &out);
     let formatted = format(&reparsed, &out).ok_or_else(|| {
-        Diagnostic::error(codes::SOLVER_FAILED, "internal error: the learned program does not parse")
+        Diagnostic::error(
+            codes::SOLVER_FAILED,
+            "internal error: the learned program does not parse",
+        )
     })?;
     let check = crate::load::compile_str("learned.syn", &formatted);
     if check.has_errors() {
         // Imports relative to the file may not resolve from memory; only report
         // problems the rewrite could have caused.
-        let ours = check
-            .diagnostics
-            .iter()
-            .any(|d| d.is_error() && d.code != codes::UNKNOWN_IMPORT && d.code != codes::UNKNOWN_NAME && d.code != codes::UNKNOWN_CLASS);
+        let ours = check.diagnostics.iter().any(|d| {
+            d.is_error()
+                && d.code != codes::UNKNOWN_IMPORT
+                && d.code != codes::UNKNOWN_NAME
+                && d.code != codes::UNKNOWN_CLASS
+        });
         if ours {
-            return Err(Diagnostic::error(codes::SOLVER_FAILED, "internal error: the learned program does not check"));
+            return Err(Diagnostic::error(
+                codes::SOLVER_FAILED,
+                "internal error: the learned program does not check",
+            ));
         }
     }
     Ok(formatted)
@@ -98,7 +109,10 @@ fn doc_start(parsed: &Parsed, text: &str, start: usize) -> usize {
             continue;
         }
         let between = &text[c.span.end..begin];
-        if c.kind == crate::syntax::lexer::CommentKind::Doc && between.trim().is_empty() && between.matches('\n').count() <= 1 {
+        if c.kind == crate::syntax::lexer::CommentKind::Doc
+            && between.trim().is_empty()
+            && between.matches('\n').count() <= 1
+        {
             begin = c.span.start;
         } else {
             break;
@@ -107,13 +121,26 @@ fn doc_start(parsed: &Parsed, text: &str, start: usize) -> usize {
     begin
 }
 
-fn learned_block(holes: &HoleTable, values: &BTreeMap<String, NewValue>, source: &str, summary: &str) -> String {
+fn learned_block(
+    holes: &HoleTable,
+    values: &BTreeMap<String, NewValue>,
+    source: &str,
+    summary: &str,
+) -> String {
     let mut lines = Vec::new();
     for hole in &holes.holes {
         let (value, interval) = match values.get(&hole.name) {
             Some(v) => (v.value, v.interval),
             None => match &hole.learned {
-                Some(l) => (l.value, l.optimal.map(|(lo, hi)| Interval { lo, hi, lo_closed: true, hi_closed: true })),
+                Some(l) => (
+                    l.value,
+                    l.optimal.map(|(lo, hi)| Interval {
+                        lo,
+                        hi,
+                        lo_closed: true,
+                        hi_closed: true,
+                    }),
+                ),
                 None => continue,
             },
         };
@@ -132,7 +159,10 @@ fn learned_block(holes: &HoleTable, values: &BTreeMap<String, NewValue>, source:
         return String::new();
     }
     let quoted = source.replace('\\', "/").replace('"', "'");
-    format!("/// {summary}\nlearned from \"{quoted}\" {{\n{}\n}}\n", lines.join("\n"))
+    format!(
+        "/// {summary}\nlearned from \"{quoted}\" {{\n{}\n}}\n",
+        lines.join("\n")
+    )
 }
 
 /// A number as `.syn` text: short, exact enough, `inf` for infinity.
@@ -165,7 +195,15 @@ mod tests {
         let mut values = BTreeMap::new();
         values.insert(
             "_1".to_string(),
-            NewValue { value: 2.5, interval: Some(Interval { lo: 2.0, hi: 3.0, lo_closed: false, hi_closed: true }) },
+            NewValue {
+                value: 2.5,
+                interval: Some(Interval {
+                    lo: 2.0,
+                    hi: 3.0,
+                    lo_closed: false,
+                    hi_closed: true,
+                }),
+            },
         );
         let out = write_back(&c, &values, "demos.toml", "Learned from 3 demonstrations.").unwrap();
         assert!(out.contains("distance_to(car) > ?_1"), "{out}");
@@ -174,6 +212,18 @@ mod tests {
         assert!(!out.contains("/// old"), "{out}");
         let again = compile_str("p.syn", &out);
         assert!(!again.has_errors());
-        assert_eq!(again.checked.program.holes.by_name("_1").unwrap().learned.as_ref().unwrap().value, 2.5);
+        assert_eq!(
+            again
+                .checked
+                .program
+                .holes
+                .by_name("_1")
+                .unwrap()
+                .learned
+                .as_ref()
+                .unwrap()
+                .value,
+            2.5
+        );
     }
 }

@@ -30,20 +30,36 @@ fn the_papers_program_labels_24_of_29() {
     let Some(dir) = ssr_dir() else { return };
     let demos = demos(&dir);
     assert_eq!(demos.len(), 29);
-    let c = compile_str("contingency.syn", include_str!("../examples/contingency.syn"));
+    let c = compile_str(
+        "contingency.syn",
+        include_str!("../examples/contingency.syn"),
+    );
     assert!(!c.has_errors());
     let outcomes = evaluate_demos(&c.checked.program, 0, &demos, &NoScenes).unwrap();
     let right = outcomes.iter().filter(|o| o.satisfied()).count();
-    assert_eq!(right, 24, "the paper's own parameters label 24 of 29 correctly");
+    assert_eq!(
+        right, 24,
+        "the paper's own parameters label 24 of 29 correctly"
+    );
 }
 
 #[test]
 fn learning_the_sketch_reaches_the_optimum_28_of_29() {
     let Some(dir) = ssr_dir() else { return };
     let demos = demos(&dir);
-    let c = compile_str("contingency_sketch.syn", include_str!("../examples/contingency_sketch.syn"));
+    let c = compile_str(
+        "contingency_sketch.syn",
+        include_str!("../examples/contingency_sketch.syn"),
+    );
     assert!(!c.has_errors());
-    let result = learn(&c.checked.program, 0, &demos, &NoScenes, &LearnOptions::default()).unwrap();
+    let result = learn(
+        &c.checked.program,
+        0,
+        &demos,
+        &NoScenes,
+        &LearnOptions::default(),
+    )
+    .unwrap();
     assert!(result.solution.optimal);
     assert_eq!(result.satisfied_demos(), 28, "{:?}", result.demos);
     for hole in &result.holes {

@@ -79,7 +79,10 @@ pub fn run(args: LearnArgs) -> i32 {
         Err(d) => return fail(d),
     };
     if !args.demos.exists() {
-        return super::usage_error(&format!("cannot read {}: no such file", args.demos.display()));
+        return super::usage_error(&format!(
+            "cannot read {}: no such file",
+            args.demos.display()
+        ));
     }
     let demos = match demos::load(&args.demos, &program.preferences[pref].labels) {
         Ok(d) => d,
@@ -112,7 +115,12 @@ pub fn run(args: LearnArgs) -> i32 {
             .with_hint("raise --time-limit for a proven optimum"),
         );
     }
-    let missed: Vec<&str> = result.demos.iter().filter(|d| !d.satisfied()).map(|d| d.id.as_str()).collect();
+    let missed: Vec<&str> = result
+        .demos
+        .iter()
+        .filter(|d| !d.satisfied())
+        .map(|d| d.id.as_str())
+        .collect();
     if !missed.is_empty() {
         warnings.push(
             Diagnostic::warning(
@@ -151,14 +159,22 @@ pub fn run(args: LearnArgs) -> i32 {
         Ok(t) => t,
         Err(d) => return fail(d),
     };
-    let target = if args.write { Some(args.program.clone()) } else { args.output.clone() };
+    let target = if args.write {
+        Some(args.program.clone())
+    } else {
+        args.output.clone()
+    };
     if let Some(path) = &target {
         if let Err(e) = write_atomic(path, text.as_bytes()) {
             return super::usage_error(&format!("cannot write {}: {e}", path.display()));
         }
     }
     match args.format {
-        OutputFormat::Json => println!("{}", serde_json::to_string_pretty(&to_json(&result, target.is_none().then_some(&text))).unwrap_or_default()),
+        OutputFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&result, target.is_none().then_some(&text)))
+                .unwrap_or_default()
+        ),
         OutputFormat::Text => {
             print_text(&result);
             if target.is_none() {
@@ -174,7 +190,13 @@ pub fn run(args: LearnArgs) -> i32 {
 }
 
 fn interval_json(i: &Interval) -> serde_json::Value {
-    let end = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    let end = |v: f64| {
+        if v.is_finite() {
+            json!(v)
+        } else {
+            serde_json::Value::Null
+        }
+    };
     json!([end(i.lo), end(i.hi)])
 }
 
@@ -221,7 +243,11 @@ fn print_text(r: &LearnResult) {
         r.satisfied_pixels(),
         r.labelled_pixels,
         format!("{:?}", r.solution.backend).to_lowercase(),
-        if r.solution.optimal { ", optimal" } else { ", time limit reached" }
+        if r.solution.optimal {
+            ", optimal"
+        } else {
+            ", time limit reached"
+        }
     );
     let width = r.holes.iter().map(|h| h.name.len()).max().unwrap_or(0);
     for h in &r.holes {
@@ -246,7 +272,11 @@ fn print_text(r: &LearnResult) {
             "  not satisfied: demonstration {} ({}{})",
             d.id,
             d.label.as_deref().unwrap_or("mixed labels"),
-            if d.pixels > 1 { format!(", {} of {} pixels right", d.satisfied_pixels, d.pixels) } else { String::new() }
+            if d.pixels > 1 {
+                format!(", {} of {} pixels right", d.satisfied_pixels, d.pixels)
+            } else {
+                String::new()
+            }
         );
     }
 }

@@ -5,7 +5,11 @@
 //! when asked to fail on them); 2 usage or I/O errors (a missing file, a bad flag).
 
 mod check;
+mod eval;
 mod fmt;
+mod import_ssr;
+mod learn;
+mod scenes;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -38,6 +42,12 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Rewrite programs in the canonical layout (or, with --check, list those that differ).
     Fmt(fmt::FmtArgs),
+    /// Fill a sketch's holes from demonstrations (MaxSMT) and write the learned program.
+    Learn(learn::LearnArgs),
+    /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
+    Eval(eval::EvalArgs),
+    /// Convert the paper's SSR demonstration files into a demonstrations file.
+    ImportSsr(import_ssr::ImportSsrArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -67,6 +77,9 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Fmt(args) => fmt::run(args),
+        Command::Learn(args) => learn::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::ImportSsr(args) => import_ssr::run(args),
     }
 }
 
