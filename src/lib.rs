@@ -7,4 +7,5 @@
 //! partial evaluation into `solve` (MaxSMT) → `explain`.
 
 pub mod diagnostics;
+pub mod nl;
 pub mod source;
