@@ -27,7 +27,7 @@ use super::labels::LabelWord;
 use super::lexicon::{Entry, Lexicon};
 use super::scan::{Item, Kind};
 use super::segment::Segment;
-use super::synonyms::{COPULAS, LABEL_FILLER};
+use super::synonyms::{COPULAS, LABEL_FILLER, PREPOSITIONS};
 use super::types::{LitArg, Literal, ParamKind, Vocabulary};
 
 /// What one segment says.
@@ -292,7 +292,11 @@ impl Builder<'_> {
             })
             .collect();
         if usable.is_empty() || self.class_params(open.concept).count() != 1 {
-            self.out.unknown.push(self.items[open.at].text.clone());
+            let text = &self.items[open.at].text;
+            // An unfilled "on"/"in" was a plain preposition ("on a steep slope").
+            if !PREPOSITIONS.contains(&text.as_str()) {
+                self.out.unknown.push(text.clone());
+            }
             return;
         }
         for (n, s) in usable.iter().enumerate() {

@@ -157,6 +157,17 @@ impl Lexicon {
             self.insert(&words, Entry::Label(LabelWord::Exact(i)), P_LABEL);
             let joined: String = words.split_whitespace().collect();
             self.insert(&joined, Entry::Label(LabelWord::Exact(i)), P_LABEL);
+            // A compound label is also written in two words ("dropoff" / "drop off"); any
+            // split point is accepted since the lexicon cannot know the morphology.
+            if !words.contains(' ') {
+                let chars: Vec<char> = words.chars().collect();
+                for cut in 2..chars.len().saturating_sub(1) {
+                    let a: String = chars[..cut].iter().collect();
+                    let b: String = chars[cut..].iter().collect();
+                    let entry = Entry::Label(LabelWord::Exact(i));
+                    self.insert(&format!("{a} {b}"), entry, P_LABEL_SYNONYM);
+                }
+            }
         }
         if self.labels.positive.is_some() {
             for w in POSITIVE_WORDS {

@@ -86,7 +86,8 @@ fn expand(w: &str) -> Vec<String> {
         "shouldn't" => &["should", "not"],
         "i'm" => &["i", "am"],
         "nobody" | "noone" => &["no", "anybody"],
-        "nothing" => &["no", "thing"],
+        // "nothing in the way" is "not in the way".
+        "nothing" => &["no"],
         _ => &[],
     };
     if !fixed.is_empty() {

@@ -90,6 +90,9 @@ pub static GROUPS: &[Group] = &[
             "obstructs",
             "an obstruction",
             "an obstacle",
+            "obstacle",
+            "obstacles",
+            "obstructed",
             "in the middle of the path",
         ],
         negated_phrases: &["out of the way", "clear of the path"],
@@ -245,6 +248,7 @@ pub static BOUNDARIES: &[(&str, bool)] = &[
     ("because", false),
     ("as", false),
     ("given that", false),
+    ("as long as", false),
     ("given", false),
     ("but", false),
     ("however", false),
@@ -261,6 +265,7 @@ pub static BOUNDARIES: &[(&str, bool)] = &[
 /// Degree words that soften or strengthen a predicate without changing it.
 pub static HEDGES: &[&str] = &[
     "just",
+    "right",
     "enough",
     "pretty",
     "fairly",

@@ -1,0 +1,446 @@
+//! Generalisation: the offline parser on sentences it was not developed on, with different
+//! phrasings, label sets and concept libraries, each with its exact expected reading.
+
+use synapse::nl::{
+    contingency_vocabulary, ConceptInfo, ExplanationParser, NlError, ParamKind, Parse, RuleParser,
+    Vocabulary,
+};
+
+fn words(s: &str) -> Vec<String> {
+    s.split_whitespace().map(str::to_string).collect()
+}
+
+fn with_labels(labels: &str) -> Vocabulary {
+    Vocabulary {
+        labels: words(labels),
+        ..contingency_vocabulary()
+    }
+}
+
+/// A library that is not the prelude: no `is_far_away_from`, a steepness concept named
+/// differently, and a concept the prelude lacks.
+fn custom_library() -> Vocabulary {
+    use ParamKind::{Number, Object, Terrain};
+    Vocabulary {
+        concepts: vec![
+            ConceptInfo::new("is_on", vec![Terrain], "True where the terrain is t"),
+            ConceptInfo::new(
+                "is_near",
+                vec![Object, Number],
+                "True where the nearest o is closer than alpha",
+            ),
+            ConceptInfo::new(
+                "is_steep",
+                vec![Number],
+                "True where the slope exceeds alpha degrees",
+            ),
+            ConceptInfo::new("is_shaded", vec![], "True where a tree casts a shadow"),
+        ],
+        ..with_labels("good bad")
+    }
+}
+
+fn parse(vocab: &Vocabulary, sentence: &str) -> Parse {
+    RuleParser.parse(sentence, vocab, None).unwrap()
+}
+
+/// Asserts the label, the CNF (as `.syn` text), the unknown words and the unknown
+/// predicates of one sentence.
+fn check(
+    vocab: &Vocabulary,
+    sentence: &str,
+    label: Option<&str>,
+    cnf: &str,
+    unknown: &[&str],
+    unknown_predicates: &[&str],
+) {
+    let p = parse(vocab, sentence);
+    assert_eq!(p.label.as_deref(), label, "label of {sentence:?}");
+    assert_eq!(p.cnf_text(), cnf, "cnf of {sentence:?}");
+    assert_eq!(p.unknown, unknown, "unknown of {sentence:?}");
+    assert_eq!(
+        p.unknown_predicates, unknown_predicates,
+        "unknown predicates of {sentence:?}"
+    );
+}
+
+fn safe(sentence: &str, label: &str, cnf: &str) {
+    check(
+        &contingency_vocabulary(),
+        sentence,
+        Some(label),
+        cnf,
+        &[],
+        &[],
+    );
+}
+
+#[test]
+fn synonyms_of_classes_and_predicates() {
+    safe(
+        "This spot is fine because it's on the grass and far away from the cars.",
+        "safe",
+        "is_on(grass) and is_far_away_from(car, ?)",
+    );
+    safe(
+        "Dangerous, it is right next to a pedestrian.",
+        "unsafe",
+        "is_close_to(person, ?)",
+    );
+    safe(
+        "It is okay since it is far from the people, the posts and the vehicles.",
+        "safe",
+        "is_far_away_from(person, ?) and is_far_away_from(pole, ?) and is_far_away_from(car, ?)",
+    );
+    safe(
+        "This is bad because it is blocking the entrance.",
+        "unsafe",
+        "is_in_front_of(entrance, ?)",
+    );
+    safe(
+        "Unsafe because it is in the middle of the path.",
+        "unsafe",
+        "is_in_the_way()",
+    );
+    safe(
+        "This is fine because it is in the grass, away from the poles.",
+        "safe",
+        "is_on(grass) and is_far_away_from(pole, ?)",
+    );
+    safe(
+        "It's a sidewalk and no cars are nearby, so it is safe.",
+        "safe",
+        "is_on(sidewalk) and not is_close_to(car, ?)",
+    );
+}
+
+#[test]
+fn negation_in_its_forms() {
+    safe(
+        "It is safe since there is no person nearby.",
+        "safe",
+        "not is_close_to(person, ?)",
+    );
+    safe(
+        "Not a good place to stop because it isn't on the sidewalk.",
+        "unsafe",
+        "not is_on(sidewalk)",
+    );
+    safe(
+        "It is safe because nobody is around.",
+        "safe",
+        "not is_close_to(person, ?)",
+    );
+    safe(
+        "Safe, since the ground is flat and it is not blocking the path.",
+        "safe",
+        "not is_inclined(?) and not is_in_the_way()",
+    );
+    safe(
+        "Unsafe, the car is too close.",
+        "unsafe",
+        "is_close_to(car, ?)",
+    );
+}
+
+#[test]
+fn neither_nor_and_disjunctions() {
+    safe(
+        "Unsafe because it is neither on the sidewalk nor on the grass.",
+        "unsafe",
+        "not is_on(sidewalk) and not is_on(grass)",
+    );
+    safe(
+        "It is safe as it is on the sidewalk or on tiles.",
+        "safe",
+        "(is_on(sidewalk) or is_on(tiles))",
+    );
+    safe(
+        "It is not safe since it's close to the stairs or to the wall.",
+        "unsafe",
+        "(is_close_to(staircase, ?) or is_close_to(wall, ?))",
+    );
+    // A negated "or"-list means none of them (De Morgan).
+    safe(
+        "Good spot: not in the way, and not near the stairs or the doors.",
+        "safe",
+        "not is_in_the_way() and not is_close_to(staircase, ?) and not is_close_to(entrance, ?)",
+    );
+}
+
+#[test]
+fn concessive_clauses_come_first() {
+    safe(
+        "It is safe although it is fairly close to the wall.",
+        "safe",
+        "is_close_to(wall, ?)",
+    );
+    safe(
+        "Not safe as it is on the road, even though it is not in front of the staircase.",
+        "unsafe",
+        "not is_in_front_of(staircase, ?) and is_on(road)",
+    );
+    safe(
+        "It is unsafe since it is on a speedway, even though no one is around.",
+        "unsafe",
+        "not is_close_to(person, ?) and is_on(speedway)",
+    );
+}
+
+#[test]
+fn hedges_are_not_unknown() {
+    safe(
+        "The location is fine since it is far enough from the wall and is on tiles.",
+        "safe",
+        "is_far_away_from(wall, ?) and is_on(tiles)",
+    );
+    safe(
+        "It is unsafe because the slope is too steep.",
+        "unsafe",
+        "is_inclined(?)",
+    );
+    safe(
+        "It is unsafe because it is on a steep slope.",
+        "unsafe",
+        "is_inclined(?)",
+    );
+    safe(
+        "Safe, it is on a bricks area a bit far from any barricade.",
+        "safe",
+        "is_on(bricks) and is_far_away_from(barricade, ?)",
+    );
+}
+
+#[test]
+fn coordination_and_ellipsis() {
+    safe(
+        "This is safe because it is far from the bushes and the trees, and not on the grass.",
+        "safe",
+        "is_far_away_from(bush, ?) and is_far_away_from(tree, ?) and not is_on(grass)",
+    );
+    safe(
+        "It is safe as it is far from the car but not the tree.",
+        "safe",
+        "is_far_away_from(car, ?) and not is_far_away_from(tree, ?)",
+    );
+}
+
+#[test]
+fn unknown_words_and_predicates_are_reported() {
+    let v = contingency_vocabulary();
+    check(
+        &v,
+        "Even if it is a bit far from the tree, this is unsafe because it is in the shade.",
+        Some("unsafe"),
+        "is_far_away_from(tree, ?)",
+        &[],
+        &["in the shade"],
+    );
+    check(
+        &v,
+        "This is unsafe since it is next to the curb.",
+        Some("unsafe"),
+        "",
+        &[],
+        &["next to the curb"],
+    );
+    check(
+        &v,
+        "It is safe because it is under a tree.",
+        Some("safe"),
+        "",
+        &[],
+        &["under a tree"],
+    );
+    check(
+        &v,
+        "Safe because it is far from the pole and the parked car.",
+        Some("safe"),
+        "is_far_away_from(pole, ?) and is_far_away_from(car, ?)",
+        &["parked"],
+        &[],
+    );
+    check(
+        &v,
+        "Unsafe because it is wet.",
+        Some("unsafe"),
+        "",
+        &[],
+        &["wet"],
+    );
+    // Distance to a terrain is not in the library: the predicate is known, its use is not.
+    check(
+        &v,
+        "It is dangerous to stop here because it is close to the road.",
+        Some("unsafe"),
+        "",
+        &[],
+        &["close to the road"],
+    );
+    check(
+        &v,
+        "Safe since it is far from the fountain and on the sidewalk.",
+        Some("safe"),
+        "is_on(sidewalk)",
+        &[],
+        &["far from the fountain"],
+    );
+}
+
+#[test]
+fn good_bad_labels() {
+    let v = with_labels("good bad");
+    check(
+        &v,
+        "This is a good spot because it is on the sidewalk.",
+        Some("good"),
+        "is_on(sidewalk)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "It is not good as it is too close to the person.",
+        Some("bad"),
+        "is_close_to(person, ?)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "Bad: in front of the staircase.",
+        Some("bad"),
+        "is_in_front_of(staircase, ?)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "This looks unsafe because it is close to the car.",
+        Some("bad"),
+        "is_close_to(car, ?)",
+        &[],
+        &[],
+    );
+}
+
+#[test]
+fn dropoff_labels() {
+    let v = with_labels("dropoff no_dropoff");
+    check(
+        &v,
+        "This is a good dropoff spot since it is on the road and not in front of the entrance.",
+        Some("dropoff"),
+        "is_on(road) and not is_in_front_of(entrance, ?)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "Not a drop-off location because it is on the grass.",
+        Some("no_dropoff"),
+        "is_on(grass)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "no_dropoff because it is in the way.",
+        Some("no_dropoff"),
+        "is_in_the_way()",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "It is a fine place to drop off since it is far from the cars.",
+        Some("dropoff"),
+        "is_far_away_from(car, ?)",
+        &[],
+        &[],
+    );
+}
+
+#[test]
+fn a_different_concept_library() {
+    let v = custom_library();
+    // No far concept: "far" reads as the negated opposite.
+    check(
+        &v,
+        "Good because it is far from the car.",
+        Some("good"),
+        "not is_near(car, ?)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "Bad, since it is steep and shaded.",
+        Some("bad"),
+        "is_steep(?) and is_shaded()",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "Good as it is flat and not too close to the trees.",
+        Some("good"),
+        "not is_steep(?) and not is_near(tree, ?)",
+        &[],
+        &[],
+    );
+}
+
+#[test]
+fn label_sets_without_sides() {
+    let v = with_labels("high medium low");
+    check(
+        &v,
+        "Medium, because it is on the grass.",
+        Some("medium"),
+        "is_on(grass)",
+        &[],
+        &[],
+    );
+    // "not high" names no single label of three.
+    check(
+        &v,
+        "It is not high since it is on the grass.",
+        None,
+        "is_on(grass)",
+        &["not high"],
+        &[],
+    );
+}
+
+#[test]
+fn forced_label_wins_and_must_exist() {
+    let v = contingency_vocabulary();
+    let p = RuleParser
+        .parse("It is safe: on a sidewalk.", &v, Some("unsafe"))
+        .unwrap();
+    assert_eq!(p.label.as_deref(), Some("unsafe"));
+    assert_eq!(p.cnf_text(), "is_on(sidewalk)");
+    let err = RuleParser.parse("It is on a sidewalk.", &v, Some("maybe"));
+    assert!(matches!(err, Err(NlError::UnknownLabel { .. })));
+}
+
+#[test]
+fn literals_print_as_syn() {
+    let p = parse(
+        &contingency_vocabulary(),
+        "This is not safe since it is not far from bushes, even though its on a sidewalk.",
+    );
+    let texts: Vec<Vec<String>> = p
+        .cnf
+        .iter()
+        .map(|c| c.iter().map(ToString::to_string).collect())
+        .collect();
+    assert_eq!(
+        texts,
+        vec![
+            vec!["is_on(sidewalk)".to_string()],
+            vec!["not is_far_away_from(bush, ?)".to_string()]
+        ]
+    );
+}
