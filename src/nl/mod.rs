@@ -14,12 +14,16 @@
 //! match against the `lexicon`, itself built from `synonyms` and the vocabulary) →
 //! `segment` (clauses) → `clause` (literals with polarity) → `rule` (assembly).
 //! [`literal_syntax`] reads `.syn` literal text back into [`Literal`]s against a vocabulary.
+//! [`LlmParser`] is the optional model-backed backend (`llm`, over the minimal `http`
+//! client); it validates the model's answer with [`literal_syntax`] before use.
 
 mod clause;
 mod error;
+mod http;
 mod labels;
 mod lexicon;
 pub mod literal_syntax;
+mod llm;
 mod normalize;
 mod prelude;
 mod rule;
@@ -29,6 +33,7 @@ mod synonyms;
 mod types;
 
 pub use error::NlError;
+pub use llm::{system_prompt, validate_answer, LlmConfig, LlmParser};
 pub use normalize::tokenize;
 pub use prelude::{contingency_vocabulary, prelude_concepts};
 pub use rule::RuleParser;

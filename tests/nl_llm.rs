@@ -1,0 +1,201 @@
+//! The LLM backend against a tiny in-process mock of a chat-completions endpoint on
+//! 127.0.0.1: request shape, answer validation, the one retry, and configuration. No test
+//! needs a network beyond loopback.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpListener;
+use std::sync::{Arc, Mutex};
+use std::thread;
+
+use serde_json::{json, Value};
+use synapse::nl::{contingency_vocabulary, ExplanationParser, LlmConfig, LlmParser, NlError};
+
+/// Serves one canned chat-completion per connection, in order, and records each request
+/// body. Returns the URL and the recorded requests.
+/// Each request's head (request line and headers) and JSON body.
+type Requests = Arc<Mutex<Vec<(String, Value)>>>;
+
+fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!(
+        "http://{}/v1/chat/completions",
+        listener.local_addr().unwrap()
+    );
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let log = Arc::clone(&seen);
+    thread::spawn(move || {
+        for answer in answers {
+            let (mut stream, _) = listener.accept().unwrap();
+            let mut reader = BufReader::new(stream.try_clone().unwrap());
+            let mut head = String::new();
+            let mut length = 0;
+            loop {
+                let mut line = String::new();
+                reader.read_line(&mut line).unwrap();
+                if line == "\r\n" || line.is_empty() {
+                    break;
+                }
+                if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+                    length = v.trim().parse().unwrap();
+                }
+                head.push_str(&line);
+            }
+            let mut body = vec![0; length];
+            reader.read_exact(&mut body).unwrap();
+            let body: Value = serde_json::from_slice(&body).unwrap();
+            log.lock().unwrap().push((head, body));
+            let reply = json!({"choices": [{"message": {"role": "assistant", "content": answer}}]})
+                .to_string();
+            let response = if chunked {
+                let (a, b) = reply.split_at(reply.len() / 2);
+                format!(
+                    "HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n{:x}\r\n{a}\r\n{:x}\r\n{b}\r\n0\r\n\r\n",
+                    a.len(),
+                    b.len()
+                )
+            } else {
+                format!(
+                    "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{reply}",
+                    reply.len()
+                )
+            };
+            stream.write_all(response.as_bytes()).unwrap();
+        }
+    });
+    (url, seen)
+}
+
+fn parser(url: &str) -> LlmParser {
+    LlmParser::new(LlmConfig {
+        url: url.to_string(),
+        model: "mock-model".to_string(),
+        key: Some("sk-test".to_string()),
+        timeout_secs: 10,
+    })
+}
+
+const SENTENCE: &str =
+    "This is not safe since it is not far from bushes, even though its on a sidewalk.";
+
+#[test]
+fn a_valid_answer_becomes_a_parse() {
+    let answer = r#"```json
+{"label": "unsafe", "cnf": [["is_on(sidewalk)"], ["not is_far_away_from(bush, ?)"]], "unknown": [], "unknown_predicates": []}
+```"#;
+    let (url, seen) = mock(vec![answer.to_string()], false);
+    let p = parser(&url)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap();
+    assert_eq!(p.label.as_deref(), Some("unsafe"));
+    assert_eq!(
+        p.cnf_text(),
+        "is_on(sidewalk) and not is_far_away_from(bush, ?)"
+    );
+    let seen = seen.lock().unwrap();
+    assert_eq!(seen.len(), 1);
+    let (head, body) = &seen[0];
+    assert!(head.starts_with("POST /v1/chat/completions HTTP/1.1"));
+    assert!(head.contains("Authorization: Bearer sk-test"));
+    assert_eq!(body["model"], "mock-model");
+    let system = body["messages"][0]["content"].as_str().unwrap();
+    assert!(system.contains("is_far_away_from(object, ?)"));
+    assert!(system.contains("Terrains: sidewalk, grass"));
+    assert!(body["messages"][1]["content"]
+        .as_str()
+        .unwrap()
+        .contains(SENTENCE));
+}
+
+#[test]
+fn a_rejected_answer_is_retried_once_with_the_error() {
+    let bad = r#"{"label": "unsafe", "cnf": [["is_near(bush, ?)"]]}"#;
+    let good = r#"{"label": "unsafe", "cnf": [["is_close_to(bush, ?)"]], "unknown_predicates": ["in the shade"]}"#;
+    let (url, seen) = mock(vec![bad.to_string(), good.to_string()], true);
+    let p = parser(&url)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap();
+    assert_eq!(p.cnf_text(), "is_close_to(bush, ?)");
+    assert_eq!(p.unknown_predicates, vec!["in the shade"]);
+    let seen = seen.lock().unwrap();
+    assert_eq!(seen.len(), 2);
+    let retry = &seen[1].1["messages"];
+    assert_eq!(retry.as_array().unwrap().len(), 4);
+    assert!(retry[3]["content"].as_str().unwrap().contains("is_near"));
+}
+
+#[test]
+fn two_rejections_are_an_error() {
+    let bad = r#"{"label": "maybe", "cnf": []}"#;
+    let (url, _) = mock(vec![bad.to_string(), "no json at all".to_string()], false);
+    let err = parser(&url)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap_err();
+    assert!(matches!(err, NlError::Malformed { .. }), "{err:?}");
+}
+
+#[test]
+fn a_forced_label_overrides_the_model() {
+    let answer = r#"{"label": "safe", "cnf": [["is_on(person)"]]}"#;
+    let fixed = r#"{"label": "safe", "cnf": [["is_on(sidewalk)"]]}"#;
+    let (url, _) = mock(vec![answer.to_string(), fixed.to_string()], false);
+    let p = parser(&url)
+        .parse(
+            "On the sidewalk.",
+            &contingency_vocabulary(),
+            Some("unsafe"),
+        )
+        .unwrap();
+    assert_eq!(p.label.as_deref(), Some("unsafe"));
+    assert_eq!(p.cnf_text(), "is_on(sidewalk)");
+}
+
+#[test]
+fn https_and_dead_endpoints_fail_cleanly() {
+    let v = contingency_vocabulary();
+    let err = parser("https://api.example.org/v1/chat/completions")
+        .parse(SENTENCE, &v, None)
+        .unwrap_err();
+    assert!(matches!(err, NlError::Config(ref m) if m.contains("proxy")));
+    // A port nobody listens on: bind one, then drop the listener.
+    let port = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let err = parser(&format!("http://127.0.0.1:{port}/v1"))
+        .parse(SENTENCE, &v, None)
+        .unwrap_err();
+    assert!(matches!(err, NlError::Transport(_)));
+}
+
+#[test]
+fn configuration_from_environment_and_toml() {
+    let env = |vars: &'static [(&'static str, &'static str)]| {
+        move |name: &str| {
+            vars.iter()
+                .find(|(k, _)| *k == name)
+                .map(|(_, v)| v.to_string())
+        }
+    };
+    assert_eq!(LlmConfig::from_lookup(env(&[])).unwrap(), None);
+    let c = LlmConfig::from_lookup(env(&[
+        (
+            "SYNAPSE_LLM_URL",
+            "http://127.0.0.1:8000/v1/chat/completions",
+        ),
+        ("SYNAPSE_LLM_MODEL", "llama"),
+    ]))
+    .unwrap()
+    .unwrap();
+    assert_eq!((c.model.as_str(), c.key.as_deref()), ("llama", None));
+    assert!(matches!(
+        LlmConfig::from_lookup(env(&[("SYNAPSE_LLM_URL", "http://x/")])),
+        Err(NlError::Config(_))
+    ));
+    let c = LlmConfig::from_toml(
+        "url = \"http://127.0.0.1:9/v1\"\nmodel = \"m\"\nkey = \"k\"\ntimeout_secs = 5\n",
+    )
+    .unwrap();
+    assert_eq!((c.key.as_deref(), c.timeout_secs), (Some("k"), 5));
+    assert!(LlmConfig::from_toml("model = \"m\"").is_err());
+}
