@@ -212,6 +212,49 @@ fn hedges_are_not_unknown() {
 }
 
 #[test]
+fn measured_distances_name_the_predicate_not_the_number() {
+    safe(
+        "It is safe because it is at least 3 meters from the car.",
+        "safe",
+        "is_far_away_from(car, ?)",
+    );
+    safe(
+        "Unsafe as it is within 2 m of a person.",
+        "unsafe",
+        "is_close_to(person, ?)",
+    );
+    safe(
+        "Unsafe: less than a meter away from the wall.",
+        "unsafe",
+        "is_close_to(wall, ?)",
+    );
+}
+
+#[test]
+fn obstacles_and_crowds() {
+    safe(
+        "It is a safe spot since it is located on tiles and there is nothing in the way.",
+        "safe",
+        "is_on(tiles) and not is_in_the_way()",
+    );
+    safe(
+        "Unsafe because there are people around and it is on the grass.",
+        "unsafe",
+        "is_close_to(person, ?) and is_on(grass)",
+    );
+    safe(
+        "The place is unsafe since it is steep, even though it is not near any car or person.",
+        "unsafe",
+        "not is_close_to(car, ?) and not is_close_to(person, ?) and is_inclined(?)",
+    );
+    safe(
+        "This is not unsafe, since it is on the sidewalk.",
+        "safe",
+        "is_on(sidewalk)",
+    );
+}
+
+#[test]
 fn coordination_and_ellipsis() {
     safe(
         "This is safe because it is far from the bushes and the trees, and not on the grass.",
@@ -442,5 +485,17 @@ fn literals_print_as_syn() {
             vec!["is_on(sidewalk)".to_string()],
             vec!["not is_far_away_from(bush, ?)".to_string()]
         ]
+    );
+}
+
+#[test]
+fn json_shape() {
+    let p = parse(
+        &contingency_vocabulary(),
+        "Unsafe since it is in the shade, even though it is on the sidewalk or on tiles.",
+    );
+    assert_eq!(
+        p.to_json().to_string(),
+        r#"{"cnf":[["is_on(sidewalk)","is_on(tiles)"]],"label":"unsafe","unknown":[],"unknown_predicates":["in the shade"]}"#
     );
 }

@@ -76,7 +76,7 @@ struct Subject {
     text: String,
 }
 
-pub struct Builder<'a> {
+struct Builder<'a> {
     vocab: &'a Vocabulary,
     lexicon: &'a Lexicon,
     items: &'a [Item],

@@ -10,7 +10,8 @@
 //!
 //! Backends implement [`ExplanationParser`]: [`RuleParser`] is the offline default, a
 //! semantic parser whose lexicon is derived from the vocabulary on every call. The stages
-//! of [`RuleParser`], one file each: `normalize` (tokens) → `scan` (phrases, by longest
+//! of [`RuleParser`], one file each: `normalize` (tokens) → `measure` ("at least 3 m
+//! from" → "far from") → `scan` (phrases, by longest
 //! match against the `lexicon`, itself built from `synonyms` and the vocabulary) →
 //! `segment` (clauses) → `clause` (literals with polarity) → `rule` (assembly).
 //! [`literal_syntax`] reads `.syn` literal text back into [`Literal`]s against a vocabulary.
@@ -24,6 +25,7 @@ mod labels;
 mod lexicon;
 pub mod literal_syntax;
 mod llm;
+mod measure;
 mod normalize;
 mod prelude;
 mod rule;

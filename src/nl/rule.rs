@@ -1,6 +1,6 @@
 //! [`RuleParser`], the offline explanation parser.
 //!
-//! Pipeline: [`tokenize`] → [`scan`] against a [`Lexicon`] derived from the vocabulary →
+//! Pipeline: [`tokenize`] → [`rewrite_measures`] → [`scan`] against a [`Lexicon`] derived from the vocabulary →
 //! [`segments`] → one [`build`] per clause → assembly. Assembly picks the label (a forced
 //! label wins; otherwise the first label mention, negation resolved by the [`LabelSet`]),
 //! puts concessive clauses' facts first ("even though it is on a sidewalk" is a fact the
@@ -10,6 +10,7 @@
 use super::clause::{build, Ellipsis};
 use super::error::NlError;
 use super::lexicon::Lexicon;
+use super::measure::rewrite_measures;
 use super::normalize::tokenize;
 use super::scan::scan;
 use super::segment::segments;
@@ -37,7 +38,7 @@ impl ExplanationParser for RuleParser {
             }
         }
         let lexicon = Lexicon::new(vocab);
-        let items = scan(&tokenize(sentence), &lexicon);
+        let items = scan(&rewrite_measures(tokenize(sentence)), &lexicon);
         let mut parse = Parse::default();
         let mut concessive = Vec::new();
         let mut reasons = Vec::new();

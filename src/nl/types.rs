@@ -137,4 +137,21 @@ impl Parse {
             .collect();
         clauses.join(" and ")
     }
+
+    /// The parse as JSON, literals as `.syn` text: `{"label": "unsafe", "cnf":
+    /// [["is_on(sidewalk)"], ["not is_far_away_from(bush, ?)"]], "unknown": [],
+    /// "unknown_predicates": []}` (the shape `synapse sketch --format json` reports).
+    pub fn to_json(&self) -> serde_json::Value {
+        let cnf: Vec<Vec<String>> = self
+            .cnf
+            .iter()
+            .map(|clause| clause.iter().map(Literal::to_string).collect())
+            .collect();
+        serde_json::json!({
+            "label": self.label,
+            "cnf": cnf,
+            "unknown": self.unknown,
+            "unknown_predicates": self.unknown_predicates,
+        })
+    }
 }
