@@ -368,6 +368,45 @@ fn good_bad_labels() {
 }
 
 #[test]
+fn the_papers_running_examples() {
+    let v = with_labels("good bad");
+    // Section "Concept Library Update" of the paper.
+    check(
+        &v,
+        "this location is good because it is on the sidewalk, far from the person and the car, and not in the way",
+        Some("good"),
+        "is_on(sidewalk) and is_far_away_from(person, ?) and is_far_away_from(car, ?) and not is_in_the_way()",
+        &[],
+        &[],
+    );
+    // The introduction's drop-off preferences: close to a door, or in the shade.
+    check(
+        &v,
+        "Good since it is in the shade and close to the entrance.",
+        Some("good"),
+        "is_close_to(entrance, ?)",
+        &[],
+        &["in the shade"],
+    );
+    check(
+        &v,
+        "It should be close to a door.",
+        None,
+        "is_close_to(entrance, ?)",
+        &[],
+        &[],
+    );
+    check(
+        &v,
+        "bad: blocks the road for other cars",
+        Some("bad"),
+        "is_in_the_way()",
+        &["for other cars"],
+        &[],
+    );
+}
+
+#[test]
 fn dropoff_labels() {
     let v = with_labels("dropoff no_dropoff");
     check(

@@ -14,8 +14,8 @@
 //!   the library's terrain concept ("in the grass", "is a sidewalk");
 //! * a class list in a clause without a predicate reuses the previous clause's predicate
 //!   ("far from the car, but not the pole");
-//! * a zero-argument predicate's "of …" complement ("in the way of the merger") is reported
-//!   as not understood, as are unknown words; an unknown noun after a predicate or a
+//! * a zero-argument predicate's "of …"/"for …" complement ("in the way of the merger") is
+//!   reported as not understood, as are unknown words; an unknown noun after a predicate or a
 //!   preposition ("next to the curb", "in the shade") or an unknown word after a copula
 //!   ("it is shaded") is an unknown predicate.
 //!
@@ -153,7 +153,7 @@ impl Builder<'_> {
             Entry::And | Entry::Comma => self.conn = Conn::And,
             Entry::Hedge | Entry::Boundary { .. } | Entry::Stop => {}
             Entry::Func => {
-                if self.items[i].text == "of"
+                if matches!(self.items[i].text.as_str(), "of" | "for")
                     && self.open.as_ref().is_some_and(|o| !o.needs_classes)
                 {
                     return self.complement(i);
@@ -328,7 +328,7 @@ impl Builder<'_> {
         }
     }
 
-    /// A zero-argument predicate's "of …" complement, up to the next predicate, negation,
+    /// A zero-argument predicate's "of …"/"for …" complement, up to the next predicate, negation,
     /// label or comma: reported whole, since no parameter can hold it.
     fn complement(&mut self, start: usize) -> usize {
         let mut end = start + 1;

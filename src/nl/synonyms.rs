@@ -93,6 +93,12 @@ pub static GROUPS: &[Group] = &[
             "obstacle",
             "obstacles",
             "obstructed",
+            "blocking the road",
+            "blocks the road",
+            "blocking the sidewalk",
+            "blocks the sidewalk",
+            "blocking traffic",
+            "blocks traffic",
             "in the middle of the path",
         ],
         negated_phrases: &["out of the way", "clear of the path"],
@@ -310,7 +316,8 @@ pub static FUNCTION_WORDS: &[&str] = &[
     "does", "do", "did", "has", "have", "had", "other", "another", "each", "every", "which", "who",
     "whole", "entire", "location", "spot", "place", "point", "position", "area", "region", "zone",
     "surface", "patch", "part", "section", "strip", "ground", "also", "here", "located",
-    "situated", "lies", "sits", "nearest", "other", "one", "ones", "well",
+    "situated", "lies", "sits", "nearest", "other", "one", "ones", "well", "should", "would",
+    "could", "must", "might", "can", "will", "may", "for",
 ];
 
 /// Words that are filler only in the clause that carries the label ("it seems", "looks
