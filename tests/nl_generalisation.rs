@@ -231,6 +231,25 @@ fn measured_distances_name_the_predicate_not_the_number() {
 }
 
 #[test]
+fn subjects_of_later_predicates_are_not_list_items() {
+    safe(
+        "It is unsafe because it is close to the car and the person is not far either.",
+        "unsafe",
+        "is_close_to(car, ?) and not is_far_away_from(person, ?)",
+    );
+    safe(
+        "It is not only close to the car but also in the way, so unsafe.",
+        "unsafe",
+        "is_close_to(car, ?) and is_in_the_way()",
+    );
+    safe(
+        "Unsafe since the slope is more than 10 degrees.",
+        "unsafe",
+        "is_inclined(?)",
+    );
+}
+
+#[test]
 fn obstacles_and_crowds() {
     safe(
         "It is a safe spot since it is located on tiles and there is nothing in the way.",

@@ -206,7 +206,11 @@ impl Builder<'_> {
     }
 
     fn class(&mut self, i: usize, name: &str, terrain: bool) {
-        if let Some(open) = self.open.as_ref().filter(|o| o.needs_classes) {
+        let open_for_class = self
+            .open
+            .as_ref()
+            .filter(|o| o.needs_classes && !(o.produced > 0 && self.subject_of_next_trigger(i)));
+        if let Some(open) = open_for_class {
             let want = self.class_params(open.concept).nth(open.args.len());
             if want.is_some_and(|k| accepts(k, terrain)) {
                 self.add_arg(name);
@@ -392,6 +396,18 @@ impl Builder<'_> {
         }
         self.out.unknown.push(run_text);
         next
+    }
+
+    /// Whether the class at `i` is the subject of a predicate that follows it ("… and the
+    /// person is nearby") rather than one more item of the open predicate's list.
+    fn subject_of_next_trigger(&self, i: usize) -> bool {
+        let next = (i + 1..self.items.len()).find(|&j| {
+            !matches!(
+                self.items[j].entry(),
+                Some(Entry::Func) | Some(Entry::Hedge) | Some(Entry::Neg)
+            )
+        });
+        next.is_some_and(|j| matches!(self.items[j].entry(), Some(Entry::Trigger { .. })))
     }
 
     fn next_content(&self, from: usize) -> Option<usize> {

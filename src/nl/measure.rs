@@ -6,7 +6,10 @@
 //! "closer than" means close; "at least", "more than", "over" or none means far (a person
 //! who names a distance names a margin to keep). The number itself is dropped on purpose:
 //! thresholds are holes, learned from the demonstrations, not read from the sentence.
-//! Tokens outside such phrases pass through unchanged.
+//! An angle with a far-side or no comparator ("more than 10 degrees", "a 10 degree slope")
+//! is dropped for the same reason, leaving the steepness words around it; a close-side
+//! angle ("less than 5 degrees") is left alone, to be reported. Tokens outside such phrases
+//! pass through unchanged.
 
 const CLOSE_COMPARATORS: &[&[&str]] = &[
     &["less", "than"],
@@ -32,6 +35,8 @@ const NUMBER_WORDS: &[&str] = &[
     "couple", "half",
 ];
 
+const ANGLE_UNITS: &[&str] = &["degree", "degrees", "deg"];
+
 const UNITS: &[&str] = &[
     "m", "meter", "meters", "metre", "metres", "ft", "foot", "feet", "yard", "yards", "cm", "step",
     "steps",
@@ -42,11 +47,16 @@ pub fn rewrite_measures(tokens: Vec<String>) -> Vec<String> {
     let mut i = 0;
     while i < tokens.len() {
         match measure_at(&tokens, i) {
-            Some((len, close)) => {
-                let words: &[&str] = if close {
-                    &["close", "to"]
-                } else {
-                    &["far", "from"]
+            Some((len, measure)) => {
+                let words: &[&str] = match measure {
+                    Measure::Far => &["far", "from"],
+                    Measure::Close => &["close", "to"],
+                    Measure::Angle => &[],
+                    Measure::Kept => {
+                        out.extend(tokens[i..i + len].iter().cloned());
+                        i += len;
+                        continue;
+                    }
                 };
                 out.extend(words.iter().map(|w| w.to_string()));
                 i += len;
@@ -60,8 +70,16 @@ pub fn rewrite_measures(tokens: Vec<String>) -> Vec<String> {
     out
 }
 
-/// A measure phrase starting at `i`: its length in tokens and whether it means close.
-fn measure_at(tokens: &[String], i: usize) -> Option<(usize, bool)> {
+enum Measure {
+    Far,
+    Close,
+    Angle,
+    /// A phrase to pass through whole, so that its tail is not read as a measure of its own.
+    Kept,
+}
+
+/// A measure phrase starting at `i`: its length in tokens and what it means.
+fn measure_at(tokens: &[String], i: usize) -> Option<(usize, Measure)> {
     let at = |k: usize| tokens.get(k).map(String::as_str);
     let starts_with =
         |k: usize, words: &[&str]| words.iter().enumerate().all(|(n, w)| at(k + n) == Some(*w));
@@ -85,6 +103,12 @@ fn measure_at(tokens: &[String], i: usize) -> Option<(usize, bool)> {
     while matches!(at(k), Some("couple" | "few" | "of")) {
         k += 1;
     }
+    if ANGLE_UNITS.contains(&at(k)?) {
+        return match close {
+            Some(true) => Some((k + 1 - i, Measure::Kept)),
+            _ => Some((k + 1 - i, Measure::Angle)),
+        };
+    }
     if !UNITS.contains(&at(k)?) {
         return None;
     }
@@ -93,7 +117,8 @@ fn measure_at(tokens: &[String], i: usize) -> Option<(usize, bool)> {
         k += 1;
     }
     match at(k)? {
-        "from" | "of" => Some((k + 1 - i, close.unwrap_or(false))),
+        "from" | "of" if close == Some(true) => Some((k + 1 - i, Measure::Close)),
+        "from" | "of" => Some((k + 1 - i, Measure::Far)),
         _ => None,
     }
 }
@@ -120,5 +145,8 @@ mod tests {
         assert_eq!(rw("a couple of meters from the pole"), "far from the pole");
         assert_eq!(rw("3 people from the car"), "3 people from the car");
         assert_eq!(rw("at least 3 meters"), "at least 3 meters");
+        assert_eq!(rw("the slope is more than 10 degrees"), "the slope is");
+        assert_eq!(rw("a 10 degree slope"), "a slope");
+        assert_eq!(rw("less than 5 degrees"), "less than 5 degrees");
     }
 }

@@ -271,6 +271,7 @@ pub static BOUNDARIES: &[(&str, bool)] = &[
 /// Degree words that soften or strengthen a predicate without changing it.
 pub static HEDGES: &[&str] = &[
     "just",
+    "not only",
     "right",
     "enough",
     "pretty",
