@@ -216,8 +216,12 @@ impl Builder<'_> {
                 self.add_arg(name);
                 return;
             }
-            // "on the pole": the predicate cannot take this class.
-            let phrase = self.text(open.at, i);
+            // "on the pole", "close to the road": the predicate cannot take this class.
+            let phrase = format!(
+                "{} {}",
+                self.items[open.at].text,
+                self.text(self.article_start(i), i)
+            );
             self.out.unknown_predicates.push(phrase);
             self.open = None;
             return;
@@ -229,7 +233,13 @@ impl Builder<'_> {
             self.pending_neg = None;
             return;
         }
-        if let (true, Some(concept)) = (terrain, self.lexicon.terrain_concept) {
+        // "the grass is close": the terrain is the subject of a relation, not where we are.
+        let subject_of_relation = self.next_trigger(i).is_some_and(|c| {
+            Some(c) != self.lexicon.terrain_concept && self.class_params(c).next().is_some()
+        });
+        if let (true, false, Some(concept)) =
+            (terrain, subject_of_relation, self.lexicon.terrain_concept)
+        {
             let negated = self.take_negation();
             let conn = std::mem::replace(&mut self.conn, Conn::And);
             self.emit(concept, negated, &[name.to_string()], conn);
@@ -286,16 +296,13 @@ impl Builder<'_> {
         if !open.needs_classes || open.produced > 0 {
             return;
         }
-        let subjects = std::mem::take(&mut self.subjects);
-        let usable: Vec<Subject> = subjects
+        let kind = self.class_params(open.concept).next();
+        let (usable, rest): (Vec<Subject>, Vec<Subject>) = std::mem::take(&mut self.subjects)
             .into_iter()
-            .filter(|s| {
-                self.class_params(open.concept)
-                    .next()
-                    .is_some_and(|k| accepts(k, s.terrain))
-            })
-            .collect();
+            .partition(|s| kind.is_some_and(|k| accepts(k, s.terrain)));
         if usable.is_empty() || self.class_params(open.concept).count() != 1 {
+            // The subjects stay for the end of the clause, which reports them.
+            self.subjects = usable.into_iter().chain(rest).collect();
             let text = &self.items[open.at].text;
             // An unfilled "on"/"in" was a plain preposition ("on a steep slope").
             if !PREPOSITIONS.contains(&text.as_str()) {
@@ -303,6 +310,7 @@ impl Builder<'_> {
             }
             return;
         }
+        self.subjects = rest;
         for (n, s) in usable.iter().enumerate() {
             let conn = if n == 0 { open.conn } else { Conn::And };
             self.emit(
@@ -401,13 +409,22 @@ impl Builder<'_> {
     /// Whether the class at `i` is the subject of a predicate that follows it ("… and the
     /// person is nearby") rather than one more item of the open predicate's list.
     fn subject_of_next_trigger(&self, i: usize) -> bool {
+        self.next_trigger(i).is_some()
+    }
+
+    /// The concept of a predicate right after the class at `i` (past copulas, hedges and
+    /// negations), if any.
+    fn next_trigger(&self, i: usize) -> Option<usize> {
         let next = (i + 1..self.items.len()).find(|&j| {
             !matches!(
                 self.items[j].entry(),
                 Some(Entry::Func) | Some(Entry::Hedge) | Some(Entry::Neg)
             )
-        });
-        next.is_some_and(|j| matches!(self.items[j].entry(), Some(Entry::Trigger { .. })))
+        })?;
+        match self.items[next].entry() {
+            Some(Entry::Trigger { concept, .. }) => Some(*concept),
+            _ => None,
+        }
     }
 
     fn next_content(&self, from: usize) -> Option<usize> {
