@@ -250,6 +250,30 @@ fn subjects_of_later_predicates_are_not_list_items() {
 }
 
 #[test]
+fn subject_lists_share_their_negation() {
+    safe(
+        "Safe because there are no bushes or trees nearby.",
+        "safe",
+        "not is_close_to(bush, ?) and not is_close_to(tree, ?)",
+    );
+    safe(
+        "It's safe since there are neither cars nor people around.",
+        "safe",
+        "not is_close_to(car, ?) and not is_close_to(person, ?)",
+    );
+    safe(
+        "Unsafe since bushes or trees are nearby.",
+        "unsafe",
+        "(is_close_to(bush, ?) or is_close_to(tree, ?))",
+    );
+    safe(
+        "Unsafe, there's a car right next to it.",
+        "unsafe",
+        "is_close_to(car, ?)",
+    );
+}
+
+#[test]
 fn obstacles_and_crowds() {
     safe(
         "It is a safe spot since it is located on tiles and there is nothing in the way.",

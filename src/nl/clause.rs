@@ -73,6 +73,8 @@ struct Subject {
     class: String,
     terrain: bool,
     negated: bool,
+    /// The connective before it in a subject list.
+    conn: Conn,
     text: String,
 }
 
@@ -245,11 +247,16 @@ impl Builder<'_> {
             self.emit(concept, negated, &[name.to_string()], conn);
             return;
         }
-        let negated = self.pending_neg.take().is_some();
+        // "no bushes or trees nearby": a listed subject keeps the list's negation.
+        let listed = self.subjects.last().map(|s| s.negated);
+        let own = self.pending_neg.take().is_some() || std::mem::take(&mut self.nor);
+        let negated = own || listed.unwrap_or(false);
+        let conn = std::mem::replace(&mut self.conn, Conn::And);
         self.subjects.push(Subject {
             class: name.to_string(),
             terrain,
             negated,
+            conn,
             text: self.items[i].text.clone(),
         });
     }
@@ -312,13 +319,14 @@ impl Builder<'_> {
         }
         self.subjects = rest;
         for (n, s) in usable.iter().enumerate() {
-            let conn = if n == 0 { open.conn } else { Conn::And };
-            self.emit(
-                open.concept,
-                open.negated ^ s.negated,
-                std::slice::from_ref(&s.class),
-                conn,
-            );
+            let negated = open.negated ^ s.negated;
+            let conn = match (n, s.conn) {
+                (0, _) => open.conn,
+                // A negated "or"-list of subjects is a conjunction (De Morgan).
+                (_, Conn::Or) if !negated => Conn::Or,
+                _ => Conn::And,
+            };
+            self.emit(open.concept, negated, std::slice::from_ref(&s.class), conn);
         }
     }
 
