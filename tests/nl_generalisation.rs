@@ -374,6 +374,41 @@ fn unknown_words_and_predicates_are_reported() {
 }
 
 #[test]
+fn typos_are_corrected_only_when_unambiguous() {
+    safe(
+        "It is safe since it is on the sidwalk and far from pedestrains.",
+        "safe",
+        "is_on(sidewalk) and is_far_away_from(person, ?)",
+    );
+    safe(
+        "Unsafe: too clsoe to the barricde.",
+        "unsafe",
+        "is_close_to(barricade, ?)",
+    );
+}
+
+#[test]
+fn coordinated_unknown_adjectives_are_predicates() {
+    let v = contingency_vocabulary();
+    check(
+        &v,
+        "It is unsafe because it is wet and muddy.",
+        Some("unsafe"),
+        "",
+        &[],
+        &["wet", "muddy"],
+    );
+    check(
+        &v,
+        "Safe, the tiles are flat and dry.",
+        Some("safe"),
+        "is_on(tiles) and not is_inclined(?)",
+        &[],
+        &["dry"],
+    );
+}
+
+#[test]
 fn good_bad_labels() {
     let v = with_labels("good bad");
     check(

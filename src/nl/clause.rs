@@ -16,8 +16,8 @@
 //!   ("far from the car, but not the pole");
 //! * a zero-argument predicate's "of …"/"for …" complement ("in the way of the merger") is
 //!   reported as not understood, as are unknown words; an unknown noun after a predicate or a
-//!   preposition ("next to the curb", "in the shade") or an unknown word after a copula
-//!   ("it is shaded") is an unknown predicate.
+//!   preposition ("next to the curb", "in the shade") or an unknown word after a copula or
+//!   coordinated with a predicate ("it is shaded", "flat and dry") is an unknown predicate.
 //!
 //! "too close to X" is `is_close_to(X, ?)` when the library has that concept and
 //! `not is_far_away_from(X, ?)` otherwise: the literal follows the words, and the lexicon
@@ -405,7 +405,14 @@ impl Builder<'_> {
             self.pending_neg = None;
             return next;
         }
-        if self.after_copula(start) {
+        // "it is wet and muddy", "the tiles are flat and dry": coordinated with a predicate.
+        let coordinated = self.previous_content(start).is_some_and(|j| {
+            matches!(
+                self.items[j].entry(),
+                Some(Entry::And) | Some(Entry::Or) | Some(Entry::Nor) | Some(Entry::Comma)
+            )
+        }) && (self.saw_trigger || !self.out.unknown_predicates.is_empty());
+        if self.after_copula(start) || coordinated {
             self.out.unknown_predicates.push(run_text);
             self.pending_neg = None;
             return next;

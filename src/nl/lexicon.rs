@@ -106,6 +106,34 @@ impl Lexicon {
         None
     }
 
+    /// The content entry a misspelt word most likely means: the only one-word class,
+    /// predicate or label phrase within one edit ("sidwalk", "pedestrains"). Words shorter
+    /// than five letters are never corrected, since short words are too close to each other.
+    pub fn correct_typo(&self, word: &str) -> Option<(&str, &Entry)> {
+        if word.chars().count() < 5 || !word.chars().all(char::is_alphabetic) {
+            return None;
+        }
+        let mut found: Option<(&str, &Entry)> = None;
+        for (phrase, (entry, _)) in &self.phrases {
+            let content = matches!(
+                entry,
+                Entry::Class { .. } | Entry::Trigger { .. } | Entry::Label(_)
+            );
+            if !content || phrase.contains(' ') || phrase.chars().count() < 5 {
+                continue;
+            }
+            if strsim::osa_distance(word, phrase) == 1 {
+                match found {
+                    // Two candidates that mean different things: too ambiguous to correct.
+                    Some((_, other)) if other != entry => return None,
+                    Some(_) => {}
+                    None => found = Some((phrase.as_str(), entry)),
+                }
+            }
+        }
+        found
+    }
+
     fn insert(&mut self, phrase: &str, entry: Entry, priority: u8) {
         let key = phrase
             .split_whitespace()

@@ -2,7 +2,8 @@
 //!
 //! Takes the token list of [`tokenize`](super::normalize::tokenize) and produces one item
 //! per matched phrase, keeping the phrase's text for reports. Tokens the lexicon does not
-//! know become [`Kind::Prep`] (a preposition) or [`Kind::Word`] (an unknown word).
+//! know become [`Kind::Prep`] (a preposition), the entry of the one content word they are
+//! a single typo away from ("sidwalk"), or [`Kind::Word`] (an unknown word).
 //! Invariant: the items' texts, joined by spaces, are exactly the tokens joined by spaces.
 
 use super::lexicon::{Entry, Lexicon};
@@ -48,6 +49,8 @@ pub fn scan(tokens: &[String], lexicon: &Lexicon) -> Vec<Item> {
         }
         let kind = if PREPOSITIONS.contains(&tokens[i].as_str()) {
             Kind::Prep
+        } else if let Some((_, entry)) = lexicon.correct_typo(&tokens[i]) {
+            Kind::Known(entry.clone())
         } else {
             Kind::Word
         };
