@@ -274,6 +274,20 @@ fn subject_lists_share_their_negation() {
 }
 
 #[test]
+fn position_verbs_and_conditions() {
+    safe(
+        "Unsafe: a car is parked right next to it.",
+        "unsafe",
+        "is_close_to(car, ?)",
+    );
+    safe(
+        "It is safe if it is on the sidewalk or the tiles.",
+        "safe",
+        "(is_on(sidewalk) or is_on(tiles))",
+    );
+}
+
+#[test]
 fn obstacles_and_crowds() {
     safe(
         "It is a safe spot since it is located on tiles and there is nothing in the way.",

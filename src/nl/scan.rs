@@ -61,7 +61,41 @@ pub fn scan(tokens: &[String], lexicon: &Lexicon) -> Vec<Item> {
         i += 1;
     }
     disambiguate_so(&mut items);
+    absorb_position_verbs(&mut items);
     items
+}
+
+/// Verbs of position that only link a subject to a location predicate ("a person is
+/// standing in front of it", "a car is parked next to it").
+const POSITION_VERBS: &[&str] = &[
+    "standing",
+    "stands",
+    "sitting",
+    "sits",
+    "parked",
+    "waiting",
+    "placed",
+    "positioned",
+    "lying",
+    "stationed",
+    "staying",
+    "stopped",
+    "stopping",
+];
+
+/// A position verb right before a predicate (past hedges) carries no content of its own.
+fn absorb_position_verbs(items: &mut [Item]) {
+    for i in 0..items.len() {
+        if items[i].kind != Kind::Word || !POSITION_VERBS.contains(&items[i].text.as_str()) {
+            continue;
+        }
+        let next = items[i + 1..]
+            .iter()
+            .find(|it| !matches!(it.entry(), Some(Entry::Hedge)));
+        if next.is_some_and(|it| matches!(it.entry(), Some(Entry::Trigger { .. }))) {
+            items[i].kind = Kind::Known(Entry::Func);
+        }
+    }
 }
 
 /// "so" is a degree word before a predicate or label ("so close"), and a clause boundary
