@@ -630,3 +630,42 @@ fn json_shape() {
         r#"{"cnf":[["is_on(sidewalk)","is_on(tiles)"]],"label":"unsafe","unknown":[],"unknown_predicates":["in the shade"]}"#
     );
 }
+
+#[test]
+fn a_concept_added_to_the_library_is_understood_next_time() {
+    // Algorithm 2: "in the shade" is unknown, the person defines it, the next sentence uses it.
+    let mut v = with_labels("good bad");
+    let sentence = "Good because it is in the shade and between the parking lines.";
+    let before = parse(&v, sentence);
+    assert_eq!(before.cnf_text(), "");
+    assert_eq!(
+        before.unknown_predicates,
+        vec!["in the shade", "between the parking lines"]
+    );
+    v.concepts.push(ConceptInfo::new(
+        "is_in_the_shade",
+        vec![],
+        "True where a shadow falls",
+    ));
+    v.concepts.push(ConceptInfo::new(
+        "is_between_lines",
+        vec![],
+        "True between two parking lines",
+    ));
+    check(
+        &v,
+        sentence,
+        Some("good"),
+        "is_in_the_shade() and is_between_lines()",
+        &["parking"],
+        &[],
+    );
+    check(
+        &v,
+        "Bad since it is not in the deep shade.",
+        Some("bad"),
+        "not is_in_the_shade()",
+        &["deep"],
+        &[],
+    );
+}

@@ -24,7 +24,7 @@
 //! decides which concept the words name.
 
 use super::labels::LabelWord;
-use super::lexicon::{Entry, Lexicon};
+use super::lexicon::{self, Entry, Lexicon};
 use super::scan::{Item, Kind};
 use super::segment::Segment;
 use super::synonyms::{COPULAS, LABEL_FILLER, PREPOSITIONS};
@@ -231,8 +231,7 @@ impl Builder<'_> {
         if self.after_preposition(i) && !terrain {
             // "under the tree": a location relation the library lacks.
             let start = self.preposition_start(i);
-            self.out.unknown_predicates.push(self.text(start, i));
-            self.pending_neg = None;
+            self.unknown_predicate(self.text(start, i));
             return;
         }
         // "the grass is close": the terrain is the subject of a relation, not where we are.
@@ -393,16 +392,15 @@ impl Builder<'_> {
             // argument is not a class of the domain.
             let head = self.items[open.at].text.clone();
             let phrase = format!("{head} {}", self.text(self.article_start(start), end));
-            self.out.unknown_predicates.push(phrase);
             if open.produced == 0 {
                 self.open = None;
             }
+            self.unknown_predicate(phrase);
             return next;
         }
         if self.after_preposition(start) {
             let phrase = self.text(self.preposition_start(start), end);
-            self.out.unknown_predicates.push(phrase);
-            self.pending_neg = None;
+            self.unknown_predicate(phrase);
             return next;
         }
         // "it is wet and muddy", "the tiles are flat and dry": coordinated with a predicate.
@@ -413,8 +411,7 @@ impl Builder<'_> {
             )
         }) && (self.saw_trigger || !self.out.unknown_predicates.is_empty());
         if self.after_copula(start) || coordinated {
-            self.out.unknown_predicates.push(run_text);
-            self.pending_neg = None;
+            self.unknown_predicate(run_text);
             return next;
         }
         self.out.unknown.push(run_text);
@@ -440,6 +437,41 @@ impl Builder<'_> {
             Some(Entry::Trigger { concept, .. }) => Some(*concept),
             _ => None,
         }
+    }
+
+    /// A predicate-looking phrase the lexicon did not match. If a concept without class
+    /// parameters has all its name words in it, in order ("in the shade" for `is_in_shade`,
+    /// "between the parking lines" for `is_between_lines`), it is that concept and its other
+    /// content words are reported as unknown; otherwise the phrase is an unknown predicate.
+    fn unknown_predicate(&mut self, phrase: String) {
+        let words: Vec<&str> = phrase.split_whitespace().collect();
+        let found = self.vocab.concepts.iter().enumerate().find_map(|(ci, c)| {
+            if c.params.iter().any(|p| p.is_class()) {
+                return None;
+            }
+            let name = lexicon::name_words(&c.name);
+            let has_content = name.iter().any(|w| lexicon::is_content(w));
+            let used = in_order(&name, &words)?;
+            has_content.then_some((ci, used))
+        });
+        let Some((concept, used)) = found else {
+            self.out.unknown_predicates.push(phrase);
+            self.pending_neg = None;
+            return;
+        };
+        let extra: Vec<&str> = words
+            .iter()
+            .enumerate()
+            .filter(|(k, w)| !used.contains(k) && lexicon::is_content(w))
+            .map(|(_, w)| *w)
+            .collect();
+        if !extra.is_empty() {
+            self.out.unknown.push(extra.join(" "));
+        }
+        let negated = self.take_negation();
+        let conn = std::mem::replace(&mut self.conn, Conn::And);
+        self.saw_trigger = true;
+        self.emit(concept, negated, &[], conn);
     }
 
     fn next_content(&self, from: usize) -> Option<usize> {
@@ -530,6 +562,22 @@ impl Builder<'_> {
             _ => self.out.clauses.push(vec![literal]),
         }
     }
+}
+
+/// The positions in `words` where `name`'s words occur in order, articles in the name
+/// aside; `None` when some name word is missing.
+fn in_order(name: &[String], words: &[&str]) -> Option<Vec<usize>> {
+    let mut used = Vec::new();
+    let mut from = 0;
+    for w in name
+        .iter()
+        .filter(|w| !matches!(w.as_str(), "the" | "a" | "an"))
+    {
+        let k = (from..words.len()).find(|&k| words[k] == w)?;
+        used.push(k);
+        from = k + 1;
+    }
+    Some(used)
 }
 
 fn accepts(kind: ParamKind, terrain: bool) -> bool {

@@ -297,7 +297,7 @@ impl Lexicon {
 }
 
 /// The words of a concept name without its copula: `is_far_away_from` → far, away, from.
-fn name_words(name: &str) -> Vec<String> {
+pub fn name_words(name: &str) -> Vec<String> {
     let mut words: Vec<String> = name
         .split('_')
         .filter(|w| !w.is_empty())
@@ -309,7 +309,7 @@ fn name_words(name: &str) -> Vec<String> {
     words
 }
 
-fn is_content(word: &str) -> bool {
+pub fn is_content(word: &str) -> bool {
     !FUNCTION_WORDS.contains(&word) && !PREPOSITIONS.contains(&word)
 }
 
