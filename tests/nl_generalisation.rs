@@ -144,6 +144,25 @@ fn negation_in_its_forms() {
 }
 
 #[test]
+fn contrastive_negations() {
+    safe(
+        "It is on tiles instead of the road, so it is safe.",
+        "safe",
+        "is_on(tiles) and not is_on(road)",
+    );
+    safe(
+        "Safe because it is on the sidewalk without any person nearby.",
+        "safe",
+        "is_on(sidewalk) and not is_close_to(person, ?)",
+    );
+    safe(
+        "Safe as long as nobody walks by.",
+        "safe",
+        "not is_close_to(person, ?)",
+    );
+}
+
+#[test]
 fn neither_nor_and_disjunctions() {
     safe(
         "Unsafe because it is neither on the sidewalk nor on the grass.",

@@ -61,6 +61,12 @@ pub static GROUPS: &[Group] = &[
             "adjacent to",
             "right by",
             "around",
+            "walks by",
+            "walking by",
+            "walks past",
+            "walking past",
+            "passes by",
+            "passing by",
         ],
         negated_phrases: &[],
         opposite: Some(FAR),
@@ -236,7 +242,17 @@ pub static NEGATIVE_WORDS: &[&str] = &[
 ];
 
 /// Negation markers. "neither" negates like "not"; "nor" is handled as a connective.
-pub static NEGATIONS: &[&str] = &["not", "no", "never", "neither", "none"];
+pub static NEGATIONS: &[&str] = &[
+    "not",
+    "no",
+    "never",
+    "neither",
+    "none",
+    "without",
+    "unlike",
+    "instead of",
+    "rather than",
+];
 
 /// Subordinators and sentence connectives that end a clause, with whether the clause they
 /// open is concessive (true) or gives a reason / a consequence (false).
