@@ -2,8 +2,8 @@
 //! of the words it knows, and what it reports stays well-formed.
 
 use proptest::prelude::*;
-use synapse::nl::literal_syntax::parse_literal;
-use synapse::nl::{contingency_vocabulary, ExplanationParser, RuleParser};
+use synapse::nl::literal_syntax::{parse_cnf, parse_literal};
+use synapse::nl::{contingency_vocabulary, validate_answer, ExplanationParser, RuleParser};
 
 const WORDS: &[&str] = &[
     "it", "is", "not", "safe", "unsafe", "far", "from", "close", "to", "the", "bushes", "on",
@@ -20,6 +20,14 @@ proptest! {
     fn never_panics_on_arbitrary_text(s in "\\PC{0,200}") {
         let v = contingency_vocabulary();
         let _ = RuleParser.parse(&s, &v, None);
+    }
+
+    #[test]
+    fn literal_syntax_never_panics(s in "\\PC{0,120}") {
+        let v = contingency_vocabulary();
+        let _ = parse_literal(&s, &v);
+        let _ = parse_cnf(&s, &v);
+        let _ = validate_answer(&s, &v, None);
     }
 
     #[test]

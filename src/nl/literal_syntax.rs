@@ -143,7 +143,8 @@ fn split_top<'a>(s: &'a str, sep: &str) -> Vec<&'a str> {
             b')' => depth -= 1,
             _ => {}
         }
-        if depth == 0 && s[i..].starts_with(sep) {
+        // Compare bytes: `i` may sit inside a multi-byte character, `sep` is ASCII.
+        if depth == 0 && bytes[i..].starts_with(sep.as_bytes()) {
             parts.push(&s[start..i]);
             i += sep.len();
             start = i;
