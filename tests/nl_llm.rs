@@ -4,18 +4,20 @@
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpListener;
-use std::sync::{Arc, Mutex};
+use std::sync::{mpsc, Arc, Mutex};
 use std::thread;
 
 use serde_json::{json, Value};
 use synapse::nl::{contingency_vocabulary, ExplanationParser, LlmConfig, LlmParser, NlError};
 
 /// Serves one canned chat-completion per connection, in order, and records each request
-/// body. Returns the URL and the recorded requests.
+/// body. Returns the URL, the recorded requests and a guard: the mock keeps every
+/// connection open until the guard is dropped, like a server that ignores
+/// `Connection: close`, so the client must stop reading at the end of the body.
 /// Each request's head (request line and headers) and JSON body.
 type Requests = Arc<Mutex<Vec<(String, Value)>>>;
 
-fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests) {
+fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests, mpsc::Sender<()>) {
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let url = format!(
         "http://{}/v1/chat/completions",
@@ -23,7 +25,9 @@ fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests) {
     );
     let seen = Arc::new(Mutex::new(Vec::new()));
     let log = Arc::clone(&seen);
+    let (guard, released) = mpsc::channel::<()>();
     thread::spawn(move || {
+        let mut open = Vec::new();
         for answer in answers {
             let (mut stream, _) = listener.accept().unwrap();
             let mut reader = BufReader::new(stream.try_clone().unwrap());
@@ -60,9 +64,13 @@ fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests) {
                 )
             };
             stream.write_all(response.as_bytes()).unwrap();
+            open.push(stream);
         }
+        // Returns when the test drops the guard.
+        let _ = released.recv();
+        drop(open);
     });
-    (url, seen)
+    (url, seen, guard)
 }
 
 fn parser(url: &str) -> LlmParser {
@@ -82,7 +90,7 @@ fn a_valid_answer_becomes_a_parse() {
     let answer = r#"```json
 {"label": "unsafe", "cnf": [["is_on(sidewalk)"], ["not is_far_away_from(bush, ?)"]], "unknown": [], "unknown_predicates": []}
 ```"#;
-    let (url, seen) = mock(vec![answer.to_string()], false);
+    let (url, seen, _guard) = mock(vec![answer.to_string()], false);
     let p = parser(&url)
         .parse(SENTENCE, &contingency_vocabulary(), None)
         .unwrap();
@@ -110,7 +118,7 @@ fn a_valid_answer_becomes_a_parse() {
 fn a_rejected_answer_is_retried_once_with_the_error() {
     let bad = r#"{"label": "unsafe", "cnf": [["is_near(bush, ?)"]]}"#;
     let good = r#"{"label": "unsafe", "cnf": [["is_close_to(bush, ?)"]], "unknown_predicates": ["in the shade"]}"#;
-    let (url, seen) = mock(vec![bad.to_string(), good.to_string()], true);
+    let (url, seen, _guard) = mock(vec![bad.to_string(), good.to_string()], true);
     let p = parser(&url)
         .parse(SENTENCE, &contingency_vocabulary(), None)
         .unwrap();
@@ -126,7 +134,7 @@ fn a_rejected_answer_is_retried_once_with_the_error() {
 #[test]
 fn two_rejections_are_an_error() {
     let bad = r#"{"label": "maybe", "cnf": []}"#;
-    let (url, _) = mock(vec![bad.to_string(), "no json at all".to_string()], false);
+    let (url, _, _guard) = mock(vec![bad.to_string(), "no json at all".to_string()], false);
     let err = parser(&url)
         .parse(SENTENCE, &contingency_vocabulary(), None)
         .unwrap_err();
@@ -137,7 +145,7 @@ fn two_rejections_are_an_error() {
 fn a_forced_label_overrides_the_model() {
     let answer = r#"{"label": "safe", "cnf": [["is_on(person)"]]}"#;
     let fixed = r#"{"label": "safe", "cnf": [["is_on(sidewalk)"]]}"#;
-    let (url, _) = mock(vec![answer.to_string(), fixed.to_string()], false);
+    let (url, _, _guard) = mock(vec![answer.to_string(), fixed.to_string()], false);
     let p = parser(&url)
         .parse(
             "On the sidewalk.",

@@ -3,8 +3,8 @@
 //! Takes an `http://host[:port]/path` URL, headers and a body, and produces the response
 //! body of a 2xx answer. It speaks only plain HTTP: `https://` endpoints are refused with a
 //! hint to put a local proxy in front (the crate has no TLS stack). It sends
-//! `Connection: close`, reads to end of stream, and understands `Content-Length` and
-//! chunked bodies. It exists so that the LLM backend needs no HTTP dependency; it is not a
+//! `Connection: close` and reads until the body is complete (by `Content-Length`, the
+//! chunked terminator, or end of stream). It exists so that the LLM backend needs no HTTP dependency; it is not a
 //! general client (no redirects, no keep-alive).
 
 use std::io::{Read, Write};
@@ -86,14 +86,48 @@ pub fn post_json(
     request.push_str("\r\n");
     request.push_str(body);
     stream.write_all(request.as_bytes()).map_err(transport)?;
-    let mut raw = Vec::new();
-    stream.read_to_end(&mut raw).map_err(transport)?;
+    let raw = read_response(&mut stream).map_err(transport)?;
     let (status, body) = parse_response(&raw)?;
     if !(200..300).contains(&status) {
         let excerpt: String = body.chars().take(300).collect();
         return Err(NlError::Transport(format!("HTTP {status}: {excerpt}")));
     }
     Ok(body)
+}
+
+/// Reads until the response is complete: end of stream, or earlier when the headers'
+/// `Content-Length` or the chunked terminator says so (a server may ignore
+/// `Connection: close` and keep the socket open).
+fn read_response(stream: &mut impl Read) -> std::io::Result<Vec<u8>> {
+    let mut raw = Vec::new();
+    let mut buf = [0u8; 8192];
+    loop {
+        let n = stream.read(&mut buf)?;
+        if n == 0 {
+            return Ok(raw);
+        }
+        raw.extend_from_slice(&buf[..n]);
+        if is_complete(&raw) {
+            return Ok(raw);
+        }
+    }
+}
+
+fn is_complete(raw: &[u8]) -> bool {
+    let Some(split) = raw.windows(4).position(|w| w == b"\r\n\r\n") else {
+        return false;
+    };
+    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
+    let body = &raw[split + 4..];
+    for line in head.lines() {
+        if let Some(v) = line.strip_prefix("content-length:") {
+            return v.trim().parse::<usize>().is_ok_and(|n| body.len() >= n);
+        }
+        if line.starts_with("transfer-encoding:") && line.contains("chunked") {
+            return body.ends_with(b"0\r\n\r\n");
+        }
+    }
+    false
 }
 
 /// Splits a raw response into its status code and decoded body.
@@ -183,5 +217,14 @@ mod tests {
         let raw = b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n3\r\nabc\r\n2\r\nde\r\n0\r\n\r\n";
         assert_eq!(parse_response(raw).unwrap(), (200, "abcde".to_string()));
         assert!(parse_response(b"garbage").is_err());
+        assert!(is_complete(
+            b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\n{}"
+        ));
+        assert!(!is_complete(
+            b"HTTP/1.1 200 OK\r\nContent-Length: 3\r\n\r\n{}"
+        ));
+        assert!(is_complete(
+            b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n1\r\na\r\n0\r\n\r\n"
+        ));
     }
 }
