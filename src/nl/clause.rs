@@ -10,14 +10,18 @@
 //!   barricade" → three literals). A negated "or"-list becomes a conjunction (De Morgan:
 //!   "not near the car or the pole" means near neither);
 //! * "or" between literals puts them in one disjunction; anything else conjoins;
-//! * classes before a predicate are its subject ("no person nearby"); a bare terrain is
-//!   the library's terrain concept ("in the grass", "is a sidewalk");
+//! * classes before a predicate are its subject ("no person nearby", "no bushes or trees
+//!   nearby" — the list shares its negation), also after an open list ("close to the car
+//!   and the person is nearby"); a bare terrain is the library's terrain concept ("in the
+//!   grass", "is a sidewalk") unless it is the subject of a relation ("the grass is close");
 //! * a class list in a clause without a predicate reuses the previous clause's predicate
 //!   ("far from the car, but not the pole");
 //! * a zero-argument predicate's "of …"/"for …" complement ("in the way of the merger") is
 //!   reported as not understood, as are unknown words; an unknown noun after a predicate or a
 //!   preposition ("next to the curb", "in the shade") or an unknown word after a copula or
-//!   coordinated with a predicate ("it is shaded", "flat and dry") is an unknown predicate.
+//!   coordinated with a predicate ("it is shaded", "flat and dry") is an unknown predicate —
+//!   unless a zero-argument concept's name words all occur in it ("in the deep shade" for
+//!   `is_in_the_shade`), so that a concept just added to the library is recognised.
 //!
 //! "too close to X" is `is_close_to(X, ?)` when the library has that concept and
 //! `not is_far_away_from(X, ?)` otherwise: the literal follows the words, and the lexicon

@@ -112,7 +112,8 @@ pub struct Parse {
     /// Conjunction of disjunctions. Concessive facts ("even though it is on a sidewalk")
     /// come first, then the reasons in sentence order.
     pub cnf: Vec<Vec<Literal>>,
-    /// Words or phrases the parser could not place, in sentence order.
+    /// Words or phrases the parser could not place, in sentence order, as normalised text
+    /// (lowercase, contractions expanded: "nobody" shows as "anybody" after its "no").
     pub unknown: Vec<String>,
     /// Phrases that look like a predicate the library lacks, e.g. "in the shade", "next to
     /// the curb", in sentence order.
