@@ -247,6 +247,16 @@ fn measured_distances_name_the_predicate_not_the_number() {
         "unsafe",
         "is_close_to(wall, ?)",
     );
+    safe(
+        "Safe: far from the person (more than 5 m) and on the sidewalk.",
+        "safe",
+        "is_far_away_from(person, ?) and is_on(sidewalk)",
+    );
+    safe(
+        "It is safe as far as I can tell, being on the sidewalk.",
+        "safe",
+        "is_on(sidewalk)",
+    );
 }
 
 #[test]

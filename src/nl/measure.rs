@@ -6,9 +6,10 @@
 //! "closer than" means close; "at least", "more than", "over" or none means far (a person
 //! who names a distance names a margin to keep). The number itself is dropped on purpose:
 //! thresholds are holes, learned from the demonstrations, not read from the sentence.
-//! An angle with a far-side or no comparator ("more than 10 degrees", "a 10 degree slope")
-//! is dropped for the same reason, leaving the steepness words around it; a close-side
-//! angle ("less than 5 degrees") is left alone, to be reported. Tokens outside such phrases
+//! A bare distance ("far from the person (more than 5 m)") and an angle with a far-side or
+//! no comparator ("more than 10 degrees", "a 10 degree slope") are dropped for the same
+//! reason, leaving the predicate words around them; a close-side angle ("less than 5
+//! degrees") is left alone, to be reported. Tokens outside such phrases
 //! pass through unchanged.
 
 const CLOSE_COMPARATORS: &[&[&str]] = &[
@@ -51,7 +52,7 @@ pub fn rewrite_measures(tokens: Vec<String>) -> Vec<String> {
                 let words: &[&str] = match measure {
                     Measure::Far => &["far", "from"],
                     Measure::Close => &["close", "to"],
-                    Measure::Angle => &[],
+                    Measure::Dropped => &[],
                     Measure::Kept => {
                         out.extend(tokens[i..i + len].iter().cloned());
                         i += len;
@@ -73,7 +74,8 @@ pub fn rewrite_measures(tokens: Vec<String>) -> Vec<String> {
 enum Measure {
     Far,
     Close,
-    Angle,
+    /// A number to drop: a bare distance or an angle.
+    Dropped,
     /// A phrase to pass through whole, so that its tail is not read as a measure of its own.
     Kept,
 }
@@ -106,7 +108,7 @@ fn measure_at(tokens: &[String], i: usize) -> Option<(usize, Measure)> {
     if ANGLE_UNITS.contains(&at(k)?) {
         return match close {
             Some(true) => Some((k + 1 - i, Measure::Kept)),
-            _ => Some((k + 1 - i, Measure::Angle)),
+            _ => Some((k + 1 - i, Measure::Dropped)),
         };
     }
     if !UNITS.contains(&at(k)?) {
@@ -116,10 +118,11 @@ fn measure_at(tokens: &[String], i: usize) -> Option<(usize, Measure)> {
     if at(k) == Some("away") {
         k += 1;
     }
-    match at(k)? {
-        "from" | "of" if close == Some(true) => Some((k + 1 - i, Measure::Close)),
-        "from" | "of" => Some((k + 1 - i, Measure::Far)),
-        _ => None,
+    match at(k) {
+        Some("from" | "of") if close == Some(true) => Some((k + 1 - i, Measure::Close)),
+        Some("from" | "of") => Some((k + 1 - i, Measure::Far)),
+        // A bare distance ("(more than 5 m)") qualifies a predicate named nearby.
+        _ => Some((k - i, Measure::Dropped)),
     }
 }
 
@@ -144,7 +147,10 @@ mod tests {
         );
         assert_eq!(rw("a couple of meters from the pole"), "far from the pole");
         assert_eq!(rw("3 people from the car"), "3 people from the car");
-        assert_eq!(rw("at least 3 meters"), "at least 3 meters");
+        assert_eq!(
+            rw("far from the person more than 5 m ."),
+            "far from the person ."
+        );
         assert_eq!(rw("the slope is more than 10 degrees"), "the slope is");
         assert_eq!(rw("a 10 degree slope"), "a slope");
         assert_eq!(rw("less than 5 degrees"), "less than 5 degrees");

@@ -292,6 +292,11 @@ pub static BOUNDARIES: &[(&str, bool)] = &[
 pub static HEDGES: &[&str] = &[
     "just",
     "not only",
+    "as far as i can tell",
+    "as far as i know",
+    "as far as i can see",
+    "such as",
+    "in my opinion",
     "right",
     "enough",
     "pretty",
