@@ -53,3 +53,13 @@ pub trait ExplanationParser {
         forced_label: Option<&str>,
     ) -> Result<Parse, NlError>;
 }
+
+/// The parser a command should use: the [`LlmParser`] when `SYNAPSE_LLM_URL` (and
+/// `SYNAPSE_LLM_MODEL`) are set, the offline [`RuleParser`] otherwise. An incomplete LLM
+/// configuration is an error rather than a silent fallback.
+pub fn parser_from_env() -> Result<Box<dyn ExplanationParser>, NlError> {
+    Ok(match LlmConfig::from_env()? {
+        Some(config) => Box::new(LlmParser::new(config)),
+        None => Box::new(RuleParser),
+    })
+}
