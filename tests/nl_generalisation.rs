@@ -317,6 +317,26 @@ fn position_verbs_and_conditions() {
 }
 
 #[test]
+fn existence_and_separate_subjects() {
+    safe(
+        "It's safe because the car is not close and the person is far.",
+        "safe",
+        "not is_close_to(car, ?) and is_far_away_from(person, ?)",
+    );
+    safe(
+        "Stopping here is safe: sidewalk, no people, no cars.",
+        "safe",
+        "is_on(sidewalk) and not is_close_to(person, ?) and not is_close_to(car, ?)",
+    );
+    safe(
+        "Safe: far from the car, no people.",
+        "safe",
+        "is_far_away_from(car, ?) and not is_close_to(person, ?)",
+    );
+    safe("Unsafe, there is a car.", "unsafe", "is_close_to(car, ?)");
+}
+
+#[test]
 fn obstacles_and_crowds() {
     safe(
         "It is a safe spot since it is located on tiles and there is nothing in the way.",

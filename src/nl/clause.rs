@@ -15,7 +15,9 @@
 //!   and the person is nearby"); a bare terrain is the library's terrain concept ("in the
 //!   grass", "is a sidewalk") unless it is the subject of a relation ("the grass is close");
 //! * a class list in a clause without a predicate reuses the previous clause's predicate
-//!   ("far from the car, but not the pole");
+//!   ("far from the car, but not the pole"), except that a class said not to exist ("no
+//!   people", "without cars") or to exist ("there is a car") takes the library's proximity
+//!   concept (`not is_close_to(person, ?)`);
 //! * a zero-argument predicate's "of …"/"for …" complement ("in the way of the merger") is
 //!   reported as not understood, as are unknown words; an unknown noun after a predicate or a
 //!   preposition ("next to the curb", "in the shade") or an unknown word after a copula or
@@ -77,6 +79,8 @@ struct Subject {
     class: String,
     terrain: bool,
     negated: bool,
+    /// Said to exist or not ("no people", "there is a car") rather than to be somewhere.
+    existential: bool,
     /// The connective before it in a subject list.
     conn: Conn,
     text: String,
@@ -212,10 +216,19 @@ impl Builder<'_> {
     }
 
     fn class(&mut self, i: usize, name: &str, terrain: bool) {
-        let open_for_class = self
-            .open
-            .as_ref()
-            .filter(|o| o.needs_classes && !(o.produced > 0 && self.subject_of_next_trigger(i)));
+        // "the car is not close and the person is far": a class that a later predicate takes
+        // as its subject ends the open predicate (which takes the subjects before it).
+        // "far from the car, no people": "no" starts a new, existential subject.
+        let existential_neg =
+            matches!(self.pending_neg.as_deref(), Some("no" | "without" | "none"));
+        let new_subject = self.open.as_ref().is_some_and(|o| {
+            (o.produced > 0 || !self.subjects.is_empty()) && self.subject_of_next_trigger(i)
+                || o.produced > 0 && existential_neg
+        });
+        if new_subject {
+            self.close_open();
+        }
+        let open_for_class = self.open.as_ref().filter(|o| o.needs_classes);
         if let Some(open) = open_for_class {
             let want = self.class_params(open.concept).nth(open.args.len());
             if want.is_some_and(|k| accepts(k, terrain)) {
@@ -251,14 +264,27 @@ impl Builder<'_> {
             return;
         }
         // "no bushes or trees nearby": a listed subject keeps the list's negation.
-        let listed = self.subjects.last().map(|s| s.negated);
-        let own = self.pending_neg.take().is_some() || std::mem::take(&mut self.nor);
+        let listed = self.subjects.last().map(|s| (s.negated, s.existential));
+        let neg_word = self.pending_neg.take();
+        // "no people", "without cars", "there is a car": the class is said to be (or not be)
+        // around, which the library's proximity concept expresses.
+        let there_is = self.previous_content(i).is_some_and(|j| {
+            COPULAS.contains(&self.items[j].text.as_str())
+                && j > 0
+                && self.items[j - 1].text == "there"
+        });
+        let existential = there_is
+            || matches!(neg_word.as_deref(), Some("no" | "without" | "none"))
+            || listed.is_some_and(|(_, e)| e);
+        let own = neg_word.is_some() || std::mem::take(&mut self.nor);
+        let listed = listed.map(|(n, _)| n);
         let negated = own || listed.unwrap_or(false);
         let conn = std::mem::replace(&mut self.conn, Conn::And);
         self.subjects.push(Subject {
             class: name.to_string(),
             terrain,
             negated,
+            existential,
             conn,
             text: self.items[i].text.clone(),
         });
@@ -344,9 +370,20 @@ impl Builder<'_> {
                         .next()
                         .is_some_and(|k| accepts(k, s.terrain))
             });
-            match elliptic {
-                Some(e) => self.emit(e.concept, e.negated ^ s.negated, &[s.class], Conn::And),
-                None => self.out.unknown.push(s.text),
+            let nearby = self.lexicon.proximity().filter(|&(c, _)| {
+                s.existential
+                    && self.class_params(c).count() == 1
+                    && self
+                        .class_params(c)
+                        .next()
+                        .is_some_and(|k| accepts(k, s.terrain))
+            });
+            match (nearby, elliptic) {
+                (Some((c, negated)), _) => self.emit(c, negated ^ s.negated, &[s.class], Conn::And),
+                (None, Some(e)) => {
+                    self.emit(e.concept, e.negated ^ s.negated, &[s.class], Conn::And)
+                }
+                (None, None) => self.out.unknown.push(s.text),
             }
         }
     }

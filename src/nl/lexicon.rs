@@ -134,6 +134,15 @@ impl Lexicon {
         found
     }
 
+    /// The concept (and polarity) that "near" names: how "no people" and "there is a car"
+    /// are read.
+    pub fn proximity(&self) -> Option<(usize, bool)> {
+        match self.phrases.get("near") {
+            Some((Entry::Trigger { concept, negated }, _)) => Some((*concept, *negated)),
+            _ => None,
+        }
+    }
+
     fn insert(&mut self, phrase: &str, entry: Entry, priority: u8) {
         let key = phrase
             .split_whitespace()
