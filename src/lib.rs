@@ -17,6 +17,7 @@ pub mod holes;
 pub mod ir;
 pub mod learn;
 pub mod load;
+pub mod nl;
 pub mod partial;
 pub mod scene;
 pub mod scenegen;
