@@ -71,38 +71,35 @@ impl LabelMap {
     }
 }
 
-enum Value {
-    Scalar(f64),
-    Field(Arc<Array2<f32>>),
-    Owned(Vec<f32>),
-    Mask(Vec<u8>),
-}
+/// Pixels evaluated together: every intermediate value of a tile stays in cache, so the
+/// DAG is effectively fused and nothing image-sized is allocated besides the result.
+const TILE: usize = 4096;
 
-impl Value {
-    fn numeric(&self) -> Option<Numeric<'_>> {
-        match self {
-            Value::Scalar(v) => Some(Numeric::Scalar(*v as f32)),
-            Value::Field(a) => a.as_slice().map(Numeric::Slice),
-            Value::Owned(v) => Some(Numeric::Slice(v)),
-            Value::Mask(m) => Some(Numeric::Mask(m)),
-        }
-    }
-}
-
+/// How a node is computed: once for the whole image (a scalar), read from a feature
+/// field, or per tile into a buffer of its own.
 #[derive(Clone, Copy)]
-enum Numeric<'a> {
+enum Slot {
     Scalar(f32),
-    Slice(&'a [f32]),
+    Field(usize),
+    Numbers(usize),
+    Mask(usize),
+}
+
+/// A node's value over the current tile.
+#[derive(Clone, Copy)]
+enum Tile<'a> {
+    Scalar(f32),
+    Numbers(&'a [f32]),
     Mask(&'a [u8]),
 }
 
-impl Numeric<'_> {
+impl Tile<'_> {
     #[inline]
     fn at(&self, i: usize) -> f32 {
         match self {
-            Numeric::Scalar(v) => *v,
-            Numeric::Slice(s) => s[i],
-            Numeric::Mask(m) => m[i] as f32,
+            Tile::Scalar(v) => *v,
+            Tile::Numbers(s) => s[i],
+            Tile::Mask(m) => m[i] as f32,
         }
     }
 }
@@ -115,30 +112,35 @@ pub fn evaluate(
 ) -> Result<LabelMap, Diagnostic> {
     let (height, width) = scene.shape();
     let n = height * width;
-    let mut values: Vec<Option<Value>> = Vec::with_capacity(program.nodes.len());
-    // Nodes are in topological order: children are always created before parents.
+    // Plan: decide each node's slot, load fields, fold everything that is constant.
+    let mut fields: Vec<Arc<Array2<f32>>> = Vec::new();
+    let mut slots: Vec<Slot> = Vec::with_capacity(program.nodes.len());
+    let mut numbers = 0usize;
+    let mut masks = 0usize;
     for node in &program.nodes {
-        let v = match node {
+        let scalar = |id: usize| match slots[id] {
+            Slot::Scalar(v) => Some(v),
+            _ => None,
+        };
+        let slot = match node {
             Node::Feature(f) => {
                 let field = scene.field(f)?;
-                if field.len() != n {
+                if field.len() != n || field.as_slice().is_none() {
                     return Err(Diagnostic::error(
                         codes::SCENE_SIZE_MISMATCH,
                         format!("the scene's `{f}` field does not have one value per pixel"),
                     ));
                 }
-                Value::Field(field)
+                fields.push(field);
+                Slot::Field(fields.len() - 1)
             }
-            Node::Const(b) => Value::Scalar(b.get()),
-            Node::Class(kind, name) => Value::Scalar(
-                scene
-                    .class_value(*kind, name)
-                    .map(f64::from)
-                    .unwrap_or(f64::NAN),
-            ),
-            Node::Label(i) => Value::Scalar(*i as f64),
+            Node::Const(b) => Slot::Scalar(b.get() as f32),
+            Node::Class(kind, name) => {
+                Slot::Scalar(scene.class_value(*kind, name).unwrap_or(f32::NAN))
+            }
+            Node::Label(i) => Slot::Scalar(*i as f32),
             Node::Hole(h) => match holes.get(*h).copied().flatten() {
-                Some(v) => Value::Scalar(v),
+                Some(v) => Slot::Scalar(v as f32),
                 None => {
                     return Err(Diagnostic::error(
                         codes::UNFILLED_HOLES,
@@ -146,88 +148,125 @@ pub fn evaluate(
                     ))
                 }
             },
-            Node::Compare(op, a, b) => compare(*op, get(&values, *a)?, get(&values, *b)?, n),
-            Node::Arith(op, a, b) => arith(*op, get(&values, *a)?, get(&values, *b)?, n),
-            Node::Neg(a) => match get(&values, *a)?.numeric() {
-                Some(Numeric::Scalar(v)) => Value::Scalar(-(v as f64)),
-                Some(x) => Value::Owned((0..n).map(|i| -x.at(i)).collect()),
-                None => Value::Scalar(f64::NAN),
+            Node::Compare(op, a, b) => match (scalar(*a), scalar(*b)) {
+                (Some(x), Some(y)) => Slot::Scalar(test(*op, x, y) as u8 as f32),
+                _ => next(&mut masks, Slot::Mask),
             },
-            Node::Not(a) => match get(&values, *a)? {
-                Value::Mask(m) => Value::Mask(m.iter().map(|b| 1 - b).collect()),
-                Value::Scalar(v) => Value::Scalar(if *v != 0.0 { 0.0 } else { 1.0 }),
-                other => {
-                    let x = other.numeric();
-                    Value::Mask(
-                        (0..n)
-                            .map(|i| x.map(|x| (x.at(i) == 0.0) as u8).unwrap_or(0))
-                            .collect(),
-                    )
-                }
+            Node::Arith(op, a, b) => match (scalar(*a), scalar(*b)) {
+                (Some(x), Some(y)) => Slot::Scalar(apply(*op, x, y)),
+                _ => next(&mut numbers, Slot::Numbers),
+            },
+            Node::Neg(a) => match scalar(*a) {
+                Some(x) => Slot::Scalar(-x),
+                None => next(&mut numbers, Slot::Numbers),
+            },
+            Node::Not(a) => match scalar(*a) {
+                Some(x) => Slot::Scalar((x == 0.0) as u8 as f32),
+                None => next(&mut masks, Slot::Mask),
             },
             Node::And(items) | Node::Or(items) => {
                 let is_and = matches!(node, Node::And(_));
-                let mut acc = vec![is_and as u8; n];
-                for item in items {
-                    match get(&values, *item)? {
-                        Value::Mask(m) => {
-                            if is_and {
-                                acc.iter_mut().zip(m).for_each(|(a, b)| *a &= *b);
-                            } else {
-                                acc.iter_mut().zip(m).for_each(|(a, b)| *a |= *b);
-                            }
-                        }
-                        other => {
-                            let Some(x) = other.numeric() else { continue };
-                            for (i, a) in acc.iter_mut().enumerate() {
-                                let b = (x.at(i) != 0.0) as u8;
-                                if is_and {
-                                    *a &= b
-                                } else {
-                                    *a |= b
-                                }
-                            }
+                let consts: Vec<Option<f32>> = items.iter().map(|i| scalar(*i)).collect();
+                if consts
+                    .iter()
+                    .any(|c| c.is_some_and(|v| (v != 0.0) != is_and))
+                {
+                    Slot::Scalar((!is_and) as u8 as f32)
+                } else if consts.iter().all(Option::is_some) {
+                    Slot::Scalar(is_and as u8 as f32)
+                } else {
+                    next(&mut masks, Slot::Mask)
+                }
+            }
+            Node::Select(c, t, f) => match (scalar(*c), scalar(*t), scalar(*f)) {
+                (Some(c), Some(t), Some(f)) => Slot::Scalar(if c != 0.0 { t } else { f }),
+                _ => next(&mut numbers, Slot::Numbers),
+            },
+        };
+        slots.push(slot);
+    }
+    let mut number_bufs = vec![vec![0f32; TILE]; numbers];
+    let mut mask_bufs = vec![vec![0u8; TILE]; masks];
+    let mut pixels = vec![NO_LABEL; n];
+    let labels = program.labels.len();
+    let mut start = 0;
+    while start < n {
+        let len = TILE.min(n - start);
+        for (id, node) in program.nodes.iter().enumerate() {
+            match slots[id] {
+                Slot::Numbers(k) => {
+                    let mut out = std::mem::take(&mut number_bufs[k]);
+                    {
+                        let view = |i: usize| {
+                            view(&slots, &fields, &number_bufs, &mask_bufs, i, start, len)
+                        };
+                        numbers_tile(node, &view, &mut out[..len]);
+                    }
+                    number_bufs[k] = out;
+                }
+                Slot::Mask(k) => {
+                    let mut out = std::mem::take(&mut mask_bufs[k]);
+                    {
+                        let view = |i: usize| {
+                            view(&slots, &fields, &number_bufs, &mask_bufs, i, start, len)
+                        };
+                        mask_tile(node, &view, &mut out[..len]);
+                    }
+                    mask_bufs[k] = out;
+                }
+                Slot::Scalar(_) | Slot::Field(_) => {}
+            }
+        }
+        // The decision list: the first rule that holds labels the pixel.
+        let out = &mut pixels[start..start + len];
+        let mut open = [1u8; TILE];
+        for rule in &program.rules {
+            let cond = match rule.condition {
+                Some(c) => view(&slots, &fields, &number_bufs, &mask_bufs, c, start, len),
+                None => Tile::Scalar(1.0),
+            };
+            if let Tile::Scalar(c) = cond {
+                if c == 0.0 {
+                    continue;
+                }
+            }
+            let result = view(
+                &slots,
+                &fields,
+                &number_bufs,
+                &mask_bufs,
+                rule.result,
+                start,
+                len,
+            );
+            let as_label = |l: f32| {
+                if l >= 0.0 && (l as usize) < labels {
+                    l as u8
+                } else {
+                    NO_LABEL
+                }
+            };
+            match (cond, result) {
+                // The common case, kept branch-free: a mask selects one constant label.
+                (Tile::Mask(m), Tile::Scalar(l)) => {
+                    let label = as_label(l);
+                    for ((o, p), c) in open[..len].iter_mut().zip(out.iter_mut()).zip(m) {
+                        let take = *o & *c;
+                        *p = if take != 0 { label } else { *p };
+                        *o ^= take;
+                    }
+                }
+                (cond, result) => {
+                    for i in 0..len {
+                        if open[i] == 1 && cond.at(i) != 0.0 {
+                            out[i] = as_label(result.at(i));
+                            open[i] = 0;
                         }
                     }
                 }
-                Value::Mask(acc)
-            }
-            Node::Select(c, t, f) => {
-                let c = get(&values, *c)?.numeric();
-                let t = get(&values, *t)?.numeric();
-                let f = get(&values, *f)?.numeric();
-                match (c, t, f) {
-                    (Some(c), Some(t), Some(f)) => Value::Owned(
-                        (0..n)
-                            .map(|i| if c.at(i) != 0.0 { t.at(i) } else { f.at(i) })
-                            .collect(),
-                    ),
-                    _ => Value::Scalar(f64::NAN),
-                }
-            }
-        };
-        values.push(Some(v));
-    }
-    let mut pixels = vec![NO_LABEL; n];
-    let mut open = vec![1u8; n];
-    for rule in &program.rules {
-        let result = get(&values, rule.result)?.numeric();
-        let cond = match rule.condition {
-            Some(c) => get(&values, c)?.numeric(),
-            None => Some(Numeric::Scalar(1.0)),
-        };
-        let (Some(result), Some(cond)) = (result, cond) else {
-            continue;
-        };
-        for i in 0..n {
-            if open[i] == 1 && cond.at(i) != 0.0 {
-                let label = result.at(i);
-                if label >= 0.0 && (label as usize) < program.labels.len() {
-                    pixels[i] = label as u8;
-                }
-                open[i] = 0;
             }
         }
+        start += len;
     }
     Ok(LabelMap {
         width,
@@ -237,56 +276,212 @@ pub fn evaluate(
     })
 }
 
-fn get(values: &[Option<Value>], id: usize) -> Result<&Value, Diagnostic> {
-    values.get(id).and_then(|v| v.as_ref()).ok_or_else(|| {
-        Diagnostic::error(
-            codes::UNSUPPORTED_FEATURE,
-            "internal error: IR node used before it was computed",
-        )
-    })
+fn next(counter: &mut usize, make: fn(usize) -> Slot) -> Slot {
+    *counter += 1;
+    make(*counter - 1)
 }
 
-fn compare(op: CmpOp, a: &Value, b: &Value, n: usize) -> Value {
-    let (Some(a), Some(b)) = (a.numeric(), b.numeric()) else {
-        return Value::Scalar(0.0);
-    };
-    let test = |x: f32, y: f32| -> bool {
-        match op {
-            CmpOp::Lt => x < y,
-            CmpOp::Le => x <= y,
-            CmpOp::Gt => x > y,
-            CmpOp::Ge => x >= y,
-            CmpOp::Eq | CmpOp::Assign => x == y,
-            CmpOp::Ne => x != y,
-        }
-    };
-    match (a, b) {
-        (Numeric::Scalar(x), Numeric::Scalar(y)) => Value::Scalar(test(x, y) as u8 as f64),
-        // The hot path: a field against a threshold, written so the compiler vectorises it.
-        (Numeric::Slice(s), Numeric::Scalar(y)) => {
-            Value::Mask(s.iter().map(|x| test(*x, y) as u8).collect())
-        }
-        (Numeric::Scalar(x), Numeric::Slice(s)) => {
-            Value::Mask(s.iter().map(|y| test(x, *y) as u8).collect())
-        }
-        (a, b) => Value::Mask((0..n).map(|i| test(a.at(i), b.at(i)) as u8).collect()),
+fn view<'a>(
+    slots: &[Slot],
+    fields: &'a [Arc<Array2<f32>>],
+    numbers: &'a [Vec<f32>],
+    masks: &'a [Vec<u8>],
+    id: usize,
+    start: usize,
+    len: usize,
+) -> Tile<'a> {
+    match slots[id] {
+        Slot::Scalar(v) => Tile::Scalar(v),
+        Slot::Field(k) => Tile::Numbers(&fields[k].as_slice().unwrap_or(&[])[start..start + len]),
+        Slot::Numbers(k) => Tile::Numbers(&numbers[k][..len]),
+        Slot::Mask(k) => Tile::Mask(&masks[k][..len]),
     }
 }
 
-fn arith(op: ArithOp, a: &Value, b: &Value, n: usize) -> Value {
-    let (Some(a), Some(b)) = (a.numeric(), b.numeric()) else {
-        return Value::Scalar(f64::NAN);
-    };
-    let f = |x: f32, y: f32| match op {
+#[inline]
+fn test(op: CmpOp, x: f32, y: f32) -> bool {
+    match op {
+        CmpOp::Lt => x < y,
+        CmpOp::Le => x <= y,
+        CmpOp::Gt => x > y,
+        CmpOp::Ge => x >= y,
+        CmpOp::Eq | CmpOp::Assign => x == y,
+        CmpOp::Ne => x != y,
+    }
+}
+
+#[inline]
+fn apply(op: ArithOp, x: f32, y: f32) -> f32 {
+    match op {
         ArithOp::Add => x + y,
         ArithOp::Sub => x - y,
         ArithOp::Mul => x * y,
         ArithOp::Div => x / y,
-    };
-    match (a, b) {
-        (Numeric::Scalar(x), Numeric::Scalar(y)) => Value::Scalar(f(x, y) as f64),
-        (a, b) => Value::Owned((0..n).map(|i| f(a.at(i), b.at(i))).collect()),
     }
+}
+
+/// `y OP x` ⇔ `x mirror(OP) y`.
+fn mirror(op: CmpOp) -> CmpOp {
+    match op {
+        CmpOp::Lt => CmpOp::Gt,
+        CmpOp::Le => CmpOp::Ge,
+        CmpOp::Gt => CmpOp::Lt,
+        CmpOp::Ge => CmpOp::Le,
+        other => other,
+    }
+}
+
+/// `out[i] = xs[i] OP y`, one loop per operator so that the compiler vectorises it: the
+/// hot path, a feature field against a threshold.
+fn compare_field(op: CmpOp, xs: &[f32], y: f32, out: &mut [u8]) {
+    macro_rules! each {
+        ($t:tt) => {
+            out.iter_mut().zip(xs).for_each(|(o, x)| *o = (*x $t y) as u8)
+        };
+    }
+    match op {
+        CmpOp::Lt => each!(<),
+        CmpOp::Le => each!(<=),
+        CmpOp::Gt => each!(>),
+        CmpOp::Ge => each!(>=),
+        CmpOp::Eq | CmpOp::Assign => each!(==),
+        CmpOp::Ne => each!(!=),
+    }
+}
+
+fn mask_tile<'a>(node: &Node, view: &dyn Fn(usize) -> Tile<'a>, out: &mut [u8]) {
+    match node {
+        Node::Compare(op, a, b) => match (view(*a), view(*b)) {
+            (Tile::Numbers(xs), Tile::Scalar(y)) => compare_field(*op, xs, y, out),
+            (Tile::Scalar(x), Tile::Numbers(ys)) => compare_field(mirror(*op), ys, x, out),
+            (a, b) => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = test(*op, a.at(i), b.at(i)) as u8),
+        },
+        Node::Not(a) => match view(*a) {
+            Tile::Mask(m) => out.iter_mut().zip(m).for_each(|(o, x)| *o = x ^ 1),
+            t => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = (t.at(i) == 0.0) as u8),
+        },
+        Node::And(items) | Node::Or(items) => {
+            let is_and = matches!(node, Node::And(_));
+            out.fill(is_and as u8);
+            for item in items {
+                match view(*item) {
+                    // Constants were folded when planning: a scalar here is neutral.
+                    Tile::Scalar(_) => {}
+                    Tile::Mask(m) if is_and => out.iter_mut().zip(m).for_each(|(o, x)| *o &= x),
+                    Tile::Mask(m) => out.iter_mut().zip(m).for_each(|(o, x)| *o |= x),
+                    Tile::Numbers(xs) if is_and => out
+                        .iter_mut()
+                        .zip(xs)
+                        .for_each(|(o, x)| *o &= (*x != 0.0) as u8),
+                    Tile::Numbers(xs) => out
+                        .iter_mut()
+                        .zip(xs)
+                        .for_each(|(o, x)| *o |= (*x != 0.0) as u8),
+                }
+            }
+        }
+        _ => out.fill(0),
+    }
+}
+
+fn numbers_tile<'a>(node: &Node, view: &dyn Fn(usize) -> Tile<'a>, out: &mut [f32]) {
+    match node {
+        Node::Arith(op, a, b) => {
+            let (a, b) = (view(*a), view(*b));
+            out.iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = apply(*op, a.at(i), b.at(i)));
+        }
+        Node::Neg(a) => {
+            let a = view(*a);
+            out.iter_mut().enumerate().for_each(|(i, o)| *o = -a.at(i));
+        }
+        Node::Select(c, t, f) => {
+            let (c, t, f) = (view(*c), view(*t), view(*f));
+            out.iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = if c.at(i) != 0.0 { t.at(i) } else { f.at(i) });
+        }
+        _ => out.fill(f32::NAN),
+    }
+}
+
+/// Hole values for running `program`: learned values, replaced by `overrides` (by name,
+/// with or without `?`). Every hole the program uses must end up with a value; the error
+/// names those that do not.
+pub fn hole_values(
+    holes: &crate::holes::HoleTable,
+    program: &Lowered,
+    overrides: &[(String, f64)],
+) -> Result<Vec<Option<f64>>, Diagnostic> {
+    let mut values: Vec<Option<f64>> = holes
+        .holes
+        .iter()
+        .map(|h| h.learned.as_ref().map(|l| l.value))
+        .collect();
+    for (name, v) in overrides {
+        let Some(h) = holes.by_name(name) else {
+            let known: Vec<String> = holes.holes.iter().map(|h| h.display()).collect();
+            return Err(Diagnostic::error(
+                codes::UNFILLED_HOLES,
+                format!("the program has no hole `{name}`"),
+            )
+            .with_note(format!(
+                "its holes are {}",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            )));
+        };
+        values[h.id] = Some(*v);
+    }
+    let missing: Vec<String> = program
+        .holes()
+        .into_iter()
+        .filter(|h| values[*h].is_none())
+        .map(|h| holes.holes[h].display())
+        .collect();
+    if !missing.is_empty() {
+        let mut d = Diagnostic::error(
+            codes::UNFILLED_HOLES,
+            format!(
+                "the program cannot run: {} {} no value: {}",
+                missing.len(),
+                if missing.len() == 1 {
+                    "hole has"
+                } else {
+                    "holes have"
+                },
+                missing.join(", ")
+            ),
+        )
+        .with_hint(format!(
+            "learn them with `synapse learn`, or give them with `--holes {}`",
+            missing
+                .iter()
+                .map(|m| format!("{}=VALUE", m.trim_start_matches('?')))
+                .collect::<Vec<_>>()
+                .join(",")
+        ));
+        if let Some((file, span)) = program
+            .holes()
+            .into_iter()
+            .find(|h| values[*h].is_none())
+            .and_then(|h| holes.holes[h].uses.first().cloned())
+        {
+            d = d.at(file, span, "first unfilled hole");
+        }
+        return Err(d);
+    }
+    Ok(values)
 }
 
 /// A loaded scene provides the builtin features through its (lazily computed, cached)

@@ -19,6 +19,7 @@ pub mod learn;
 pub mod load;
 pub mod nl;
 pub mod partial;
+pub mod render;
 pub mod scene;
 pub mod scenegen;
 pub mod solve;

@@ -9,6 +9,7 @@ mod eval;
 mod fmt;
 mod import_ssr;
 mod learn;
+mod run;
 mod scenes;
 
 use std::io::IsTerminal;
@@ -42,6 +43,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Rewrite programs in the canonical layout (or, with --check, list those that differ).
     Fmt(fmt::FmtArgs),
+    /// Label every pixel of a scene with a learned program; write the label map and an overlay.
+    Run(run::RunArgs),
     /// Fill a sketch's holes from demonstrations (MaxSMT) and write the learned program.
     Learn(learn::LearnArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
@@ -77,6 +80,7 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Fmt(args) => fmt::run(args),
+        Command::Run(args) => run::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),

@@ -1,0 +1,192 @@
+//! `synapse run PROGRAM --scene DIR [-o labels.png] [--overlay overlay.png] [--format json]`
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde_json::json;
+
+use super::{
+    compile_file, report, LibraryArgs, LoadFailure, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK,
+};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::eval::{evaluate, hole_values, FeatureSource};
+use crate::fsutil::write_atomic;
+use crate::ir::lower;
+use crate::learn::pick_preference;
+use crate::render::{label_png, overlay, png_bytes};
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// A program whose holes are learned (or given with --holes).
+    pub program: PathBuf,
+    /// Scene directory (with its scene.toml).
+    #[arg(long, value_name = "DIR")]
+    pub scene: PathBuf,
+    /// Write the label map: 8-bit PNG, k+1 for the k-th label, 0 for no label.
+    #[arg(short, long, value_name = "labels.png")]
+    pub output: Option<PathBuf>,
+    /// Write the camera image with the labels blended over it.
+    #[arg(long, value_name = "overlay.png")]
+    pub overlay: Option<PathBuf>,
+    /// Values for holes, overriding learned ones: `d_person=2.5,max_slope=3`.
+    #[arg(long, value_name = "NAME=VALUE,...", value_parser = parse_holes)]
+    pub holes: Option<Vec<(String, f64)>>,
+    #[arg(long)]
+    pub preference: Option<String>,
+    #[arg(long, value_enum, default_value_t)]
+    pub format: OutputFormat,
+    #[command(flatten)]
+    pub lib: LibraryArgs,
+}
+
+fn parse_holes(text: &str) -> Result<Vec<(String, f64)>, String> {
+    text.split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|pair| {
+            let (name, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("`{pair}` is not NAME=VALUE"))?;
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| format!("`{value}` is not a number"))?;
+            Ok((name.trim().trim_start_matches('?').to_string(), v))
+        })
+        .collect()
+}
+
+pub fn run(args: RunArgs) -> i32 {
+    let started = Instant::now();
+    let compiled = match compile_file(&args.program, &args.lib) {
+        Ok(c) => c,
+        Err(LoadFailure::Io(m)) => return super::usage_error(&m),
+        Err(LoadFailure::NotUtf8(f)) => {
+            report(&f.1, &[f.0], args.format);
+            return EXIT_INPUT_ERROR;
+        }
+    };
+    if compiled.has_errors() {
+        report(&compiled.sources, &compiled.diagnostics, args.format);
+        return EXIT_INPUT_ERROR;
+    }
+    let fail = |d: Diagnostic| {
+        report(&compiled.sources, &[d], args.format);
+        EXIT_INPUT_ERROR
+    };
+    let program = &compiled.checked.program;
+    let pref = match pick_preference(program, args.preference.as_deref()) {
+        Ok(p) => p,
+        Err(d) => return fail(d),
+    };
+    let lowered = match lower(program, pref) {
+        Ok(l) => l,
+        Err(d) => return fail(d),
+    };
+    let values = match hole_values(
+        &program.holes,
+        &lowered,
+        args.holes.as_deref().unwrap_or(&[]),
+    ) {
+        Ok(v) => v,
+        Err(d) => return fail(d),
+    };
+    if !args.scene.join("scene.toml").exists()
+        && !args.scene.join("scene.json").exists()
+        && !args.scene.is_dir()
+    {
+        return super::usage_error(&format!(
+            "cannot read scene {}: no such directory",
+            args.scene.display()
+        ));
+    }
+    let scenes = super::scenes::SceneDirs::new(program);
+    let scene = match scenes.load(&args.scene) {
+        Ok(s) => s,
+        Err(d) => return fail(d),
+    };
+    let loaded = started.elapsed();
+    // Compute the fields first so that the timings separate perception maps from the program.
+    let t_features = Instant::now();
+    for f in lowered.features() {
+        if let Err(d) = scene.field(f) {
+            return fail(d);
+        }
+    }
+    let features_time = t_features.elapsed();
+    let t_eval = Instant::now();
+    let map = match evaluate(&lowered, scene.as_ref(), &values) {
+        Ok(m) => m,
+        Err(d) => return fail(d),
+    };
+    let eval_time = t_eval.elapsed();
+    let write = |path: &PathBuf, bytes: Result<Vec<u8>, image::ImageError>| -> Result<(), i32> {
+        let bytes = bytes.map_err(|e| {
+            fail(Diagnostic::error(
+                codes::SCENE_IO,
+                format!("cannot encode {}: {e}", path.display()),
+            ))
+        })?;
+        write_atomic(path, &bytes)
+            .map_err(|e| super::usage_error(&format!("cannot write {}: {e}", path.display())))
+    };
+    if let Some(path) = &args.output {
+        if let Err(code) = write(path, png_bytes(&label_png(&map))) {
+            return code;
+        }
+    }
+    if let Some(path) = &args.overlay {
+        if let Err(code) = write(path, png_bytes(&overlay(scene.image(), &map, 0.45))) {
+            return code;
+        }
+    }
+    let shares = map.shares();
+    match args.format {
+        OutputFormat::Json => {
+            let share: serde_json::Map<String, serde_json::Value> =
+                shares.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
+            let v = json!({
+                "preference": lowered.name,
+                "width": map.width,
+                "height": map.height,
+                "share": share,
+                "features": lowered.features().iter().map(|f| f.to_string()).collect::<Vec<_>>(),
+                "seconds": {
+                    "load": loaded.as_secs_f64(),
+                    "features": features_time.as_secs_f64(),
+                    "evaluate": eval_time.as_secs_f64(),
+                    "total": started.elapsed().as_secs_f64(),
+                },
+                "labels_png": args.output.as_ref().map(|p| p.display().to_string()),
+                "overlay_png": args.overlay.as_ref().map(|p| p.display().to_string()),
+            });
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        }
+        OutputFormat::Text => {
+            let parts: Vec<String> = shares
+                .iter()
+                .map(|(l, s)| format!("{l} {:.1}%", 100.0 * s))
+                .collect();
+            println!(
+                "`{}` on {} ({}×{}): {}",
+                lowered.name,
+                args.scene.display(),
+                map.width,
+                map.height,
+                parts.join(", ")
+            );
+            println!(
+                "  features {:.1} ms, program {:.2} ms, total {:.1} ms",
+                features_time.as_secs_f64() * 1e3,
+                eval_time.as_secs_f64() * 1e3,
+                started.elapsed().as_secs_f64() * 1e3
+            );
+            if let Some(p) = &args.output {
+                println!("  labels:  {}", p.display());
+            }
+            if let Some(p) = &args.overlay {
+                println!("  overlay: {}", p.display());
+            }
+        }
+    }
+    EXIT_OK
+}
