@@ -11,6 +11,7 @@ pub mod cli;
 pub mod demos;
 pub mod diagnostics;
 pub mod eval;
+pub mod explain;
 pub mod format;
 pub mod fsutil;
 pub mod holes;

@@ -149,7 +149,13 @@ fn learned_block(
             Type::Degrees => " deg",
             _ => "",
         };
-        let mut line = format!("    ?{} = {}{unit}", hole.name, number(value));
+        // Six decimals read well, but a value at the very edge of its interval must not
+        // be rounded out of it (that would change which demonstrations it satisfies).
+        let written = match interval {
+            Some(i) if !i.contains(number(value).parse().unwrap_or(f64::NAN)) => format!("{value}"),
+            _ => number(value),
+        };
+        let mut line = format!("    ?{} = {written}{unit}", hole.name);
         if let Some(i) = interval {
             line.push_str(&format!(" optimal {} .. {}", number(i.lo), number(i.hi)));
         }

@@ -6,6 +6,7 @@
 
 mod check;
 mod eval;
+mod explain;
 mod fmt;
 mod import_ssr;
 mod learn;
@@ -47,6 +48,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Fill a sketch's holes from demonstrations (MaxSMT) and write the learned program.
     Learn(learn::LearnArgs),
+    /// Why a pixel gets its label; why demonstrations are missed; maps of rules and margins.
+    Explain(explain::ExplainArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
     Eval(eval::EvalArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
@@ -83,6 +86,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Explain(args) => explain::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
     }
 }
