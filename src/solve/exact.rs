@@ -27,7 +27,7 @@ use super::grid::{Compiled, Kind, Tri};
 use super::profile::{ascend, hard_part, objective, soft_part};
 
 /// Undecided constraints inspected to choose a split.
-pub const SAMPLE: usize = 2048;
+pub const SAMPLE: usize = 512;
 /// Work lists longer than this are filtered in parallel.
 const PARALLEL_FROM: usize = 1 << 15;
 /// Coordinate-ascent rounds for the seed.
@@ -116,8 +116,7 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
         left_hi[h] = m - 1;
         let mut right_lo = f.lo.clone();
         right_lo[h] = m;
-        let left = refine(c, &f.list, &f.lo, &left_hi);
-        let right = refine(c, &f.list, &right_lo, &f.hi);
+        let (left, right) = refine_split(c, &f.list, [(&f.lo, &left_hi), (&right_lo, &f.hi)], h, m);
         let mut children = Vec::with_capacity(2);
         for (r, lo, hi) in [
             (left, f.lo.clone(), left_hi),
@@ -193,6 +192,78 @@ fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
         r.hard_false |= p.hard_false;
     }
     r
+}
+
+/// Both halves of a split at once: each constraint is read once, and one that does not
+/// mention the split hole keeps its status without being evaluated.
+fn refine_split(
+    c: &Compiled,
+    list: &[u32],
+    boxes: [(&[u32], &[u32]); 2],
+    h: usize,
+    m: u32,
+) -> (Refined, Refined) {
+    let bit = 1u64 << (h % 64);
+    let one = |chunk: &[u32]| {
+        let mut out = [Refined::empty(), Refined::empty()];
+        for &i in chunk {
+            let con = c.cons[i as usize];
+            let truths = if con.mask & bit == 0 {
+                (Tri::Unknown, Tri::Unknown)
+            } else {
+                c.eval_split(&con, boxes, h as u32, m)
+            };
+            for (r, t) in out.iter_mut().zip([truths.0, truths.1]) {
+                r.record(i, &con, t);
+            }
+        }
+        out
+    };
+    if list.len() < PARALLEL_FROM {
+        let [l, r] = one(list);
+        return (l, r);
+    }
+    let parts: Vec<[Refined; 2]> = list.par_chunks(PARALLEL_FROM / 4).map(one).collect();
+    let mut out = [Refined::empty(), Refined::empty()];
+    for part in parts {
+        for (o, p) in out.iter_mut().zip(part) {
+            o.absorb(p);
+        }
+    }
+    let [l, r] = out;
+    (l, r)
+}
+
+impl Refined {
+    fn empty() -> Refined {
+        Refined {
+            list: Vec::new(),
+            sat: 0,
+            unknown: 0,
+            hard_false: false,
+        }
+    }
+
+    fn record(&mut self, i: u32, con: &super::grid::Constraint, t: Tri) {
+        match t {
+            Tri::True if !con.hard => self.sat += con.weight,
+            Tri::True => {}
+            Tri::False => self.hard_false |= con.hard,
+            Tri::Unknown => {
+                self.list.push(i);
+                if !con.hard {
+                    self.unknown += con.weight;
+                }
+            }
+        }
+    }
+
+    fn absorb(&mut self, p: Refined) {
+        self.list.extend(p.list);
+        self.sat += p.sat;
+        self.unknown += p.unknown;
+        self.hard_false |= p.hard_false;
+    }
 }
 
 /// The hole to split and the first cell of the right half (`lo[h] < m <= hi[h]`).

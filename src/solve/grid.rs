@@ -53,6 +53,21 @@ pub struct Constraint {
     pub root: u32,
     pub weight: u64,
     pub hard: bool,
+    /// Bit `h % 64` is set for every hole `h` the constraint mentions, so a clear bit
+    /// proves a hole absent.
+    pub mask: u64,
+    pub shape: Shape,
+}
+
+/// The common shapes get a loop instead of a tree walk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// Anything: walk the tree from `root`.
+    Tree,
+    /// A conjunction of the atoms `nodes[start..start + len]` (a single atom is one).
+    All { start: u32, len: u32 },
+    /// A disjunction of the atoms `nodes[start..start + len]`.
+    Any { start: u32, len: u32 },
 }
 
 #[derive(Debug, Clone)]
@@ -144,22 +159,23 @@ pub fn validate(problem: &Problem) -> Result<(), SolveError> {
 /// A single-hole atom as `hole CMP constant` (dividing by the coefficient; a non-unit
 /// coefficient rounds the threshold to the nearest float).
 fn as_threshold(a: &super::problem::Atom) -> Option<(usize, Cmp, f64)> {
-    let live: Vec<&(usize, f64)> = a.terms.iter().filter(|t| t.1 != 0.0).collect();
-    match live.as_slice() {
-        [] => None,
-        [(h, c)] if *c == 1.0 => Some((*h, a.cmp, a.constant)),
-        [(h, c)] if *c > 0.0 => Some((*h, a.cmp, a.constant / c)),
-        [(h, c)] => Some((*h, a.cmp.mirror(), a.constant / c)),
-        _ => None,
+    let mut live = a.terms.iter().filter(|t| t.1 != 0.0);
+    let &(h, c) = live.next()?;
+    if live.next().is_some() {
+        return None;
     }
+    Some(if c == 1.0 {
+        (h, a.cmp, a.constant)
+    } else if c > 0.0 {
+        (h, a.cmp, a.constant / c)
+    } else {
+        (h, a.cmp.mirror(), a.constant / c)
+    })
 }
 
 impl Compiled {
     /// Compiles a validated problem. Fails when an atom mentions several holes.
     pub fn new(problem: &Problem) -> Result<Compiled, SolveError> {
-        if let Some(why) = unsupported_shape(problem) {
-            return Err(SolveError::UnsupportedShape(why));
-        }
         let n = problem.holes.len();
         // No simplification pass here: the arena folds constants itself, and a formula the
         // bounds decide is recognised by evaluating it over the whole bounds box.
@@ -170,44 +186,55 @@ impl Compiled {
             .chain(problem.hard.iter().map(|f| (f, 0, true)))
             .collect();
 
-        let mut consts: Vec<Vec<f64>> = vec![Vec::new(); n];
+        // Every atom gets an id in traversal order (the order `add` visits them too). Its
+        // point cell comes from sorting (constant, id) pairs per hole, which is much
+        // cheaper than a binary search per atom once there are millions of them.
+        const BOUND: u32 = u32::MAX;
+        let mut pairs: Vec<Vec<(f64, u32)>> = vec![Vec::new(); n];
         for (h, spec) in problem.holes.iter().enumerate() {
             for b in [spec.lo, spec.hi] {
                 if b.is_finite() {
-                    consts[h].push(unsigned_zero(b));
+                    pairs[h].push((unsigned_zero(b), BOUND));
                 }
             }
         }
+        let mut atoms = 0u32;
+        let mut several_holes = false;
         for (f, _, _) in &formulas {
             f.for_each_atom(&mut |a| {
-                if let Some((h, _, c)) = as_threshold(a) {
-                    if c.is_finite() {
-                        consts[h].push(unsigned_zero(c));
-                    }
+                match as_threshold(a) {
+                    Some((h, _, c)) if c.is_finite() => pairs[h].push((unsigned_zero(c), atoms)),
+                    Some(_) => {}
+                    None => several_holes |= a.terms.iter().any(|t| t.1 != 0.0),
                 }
+                atoms += 1;
             });
         }
-        let in_constraint: Vec<Vec<bool>> = consts
-            .iter_mut()
-            .zip(&problem.holes)
-            .map(|(cs, spec)| {
-                let nb = usize::from(spec.lo.is_finite()) + usize::from(spec.hi.is_finite());
-                // The first `nb` entries are the bounds; mark the rest, then sort both.
-                let mut tagged: Vec<(f64, bool)> =
-                    cs.iter().enumerate().map(|(i, &c)| (c, i >= nb)).collect();
-                tagged.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(y.1.cmp(&x.1)));
-                let mut flags = Vec::with_capacity(tagged.len());
-                cs.clear();
-                for (c, from_constraint) in tagged {
-                    if cs.last().is_some_and(|l: &f64| l.total_cmp(&c).is_eq()) {
-                        continue; // the first of equal constants carries the flag (true first)
-                    }
+        if several_holes {
+            let why = unsupported_shape(problem).unwrap_or_default();
+            return Err(SolveError::UnsupportedShape(why));
+        }
+        let mut atom_cell = vec![0u32; atoms as usize];
+        let mut consts: Vec<Vec<f64>> = Vec::with_capacity(n);
+        let mut in_constraint: Vec<Vec<bool>> = Vec::with_capacity(n);
+        for mut ps in pairs {
+            ps.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            let mut cs: Vec<f64> = Vec::new();
+            let mut flags: Vec<bool> = Vec::new();
+            for (c, id) in ps {
+                if cs.last().is_none_or(|l| l.total_cmp(&c).is_ne()) {
                     cs.push(c);
-                    flags.push(from_constraint);
+                    flags.push(false);
                 }
-                flags
-            })
-            .collect();
+                let last = cs.len() - 1;
+                if id != BOUND {
+                    flags[last] = true;
+                    atom_cell[id as usize] = 2 * last as u32 + 1;
+                }
+            }
+            consts.push(cs);
+            in_constraint.push(flags);
+        }
         let bounds = problem
             .holes
             .iter()
@@ -241,9 +268,10 @@ impl Compiled {
         };
         let lo: Vec<u32> = compiled.bounds.iter().map(|b| b.0).collect();
         let hi: Vec<u32> = compiled.bounds.iter().map(|b| b.1).collect();
+        let mut next_atom = 0usize;
         for &(f, weight, hard) in &formulas {
             let (nodes, kids) = (compiled.nodes.len(), compiled.kids.len());
-            let root = compiled.add(f, false);
+            let root = compiled.add(f, false, &atom_cell, &mut next_atom);
             match compiled.eval3(root, &lo, &hi) {
                 Tri::Unknown => {}
                 decided => {
@@ -257,21 +285,100 @@ impl Compiled {
                 }
             }
             let idx = compiled.cons.len() as u32;
-            let mut seen: Vec<usize> = Vec::new();
-            f.for_each_atom(&mut |a| {
-                if let Some((h, _, _)) = as_threshold(a) {
-                    seen.push(h);
-                }
-            });
+            let shape = compiled.shape_of(root);
+            // The atoms of this formula are the nodes just pushed.
+            let mut mask = 0u64;
+            let mut seen: Vec<u32> = compiled.nodes[nodes..]
+                .iter()
+                .filter(|node| node.kind.is_atom())
+                .map(|node| node.a)
+                .collect();
             seen.sort_unstable();
             seen.dedup();
             for h in seen {
-                compiled.by_hole[h].push(idx);
+                compiled.by_hole[h as usize].push(idx);
+                mask |= 1 << (h % 64);
             }
-            compiled.cons.push(Constraint { root, weight, hard });
+            compiled.cons.push(Constraint {
+                root,
+                weight,
+                hard,
+                mask,
+                shape,
+            });
             compiled.hard_count += usize::from(hard);
         }
         Ok(compiled)
+    }
+
+    fn shape_of(&self, root: u32) -> Shape {
+        let node = self.nodes[root as usize];
+        match node.kind {
+            Kind::Below | Kind::AtLeast | Kind::Is | Kind::IsNot => Shape::All {
+                start: root,
+                len: 1,
+            },
+            Kind::And | Kind::Or => {
+                let kids = &self.kids[node.a as usize..(node.a + node.b) as usize];
+                // Atom children are pushed just before their parent, in order.
+                let start = root - node.b;
+                let contiguous = kids
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &k)| k == start + i as u32 && self.nodes[k as usize].kind.is_atom());
+                match (contiguous, node.kind) {
+                    (true, Kind::And) => Shape::All { start, len: node.b },
+                    (true, _) => Shape::Any { start, len: node.b },
+                    (false, _) => Shape::Tree,
+                }
+            }
+            Kind::True | Kind::False => Shape::Tree,
+        }
+    }
+
+    /// Truth of constraint `con` in the two halves of a box split on hole `h` before
+    /// cell `m` (left: `lo..=left_hi`, right: `right_lo..=hi`), in one pass.
+    #[inline]
+    pub fn eval_split(
+        &self,
+        con: &Constraint,
+        boxes: [(&[u32], &[u32]); 2],
+        h: u32,
+        m: u32,
+    ) -> (Tri, Tri) {
+        let (start, len, conj) = match con.shape {
+            Shape::Tree => {
+                let [(l_lo, l_hi), (r_lo, r_hi)] = boxes;
+                return (
+                    self.eval3(con.root, l_lo, l_hi),
+                    self.eval3(con.root, r_lo, r_hi),
+                );
+            }
+            Shape::All { start, len } => (start, len, true),
+            Shape::Any { start, len } => (start, len, false),
+        };
+        let (lo, hi) = (boxes[0].0, boxes[1].1);
+        let (stop, go) = if conj {
+            (Tri::False, Tri::True)
+        } else {
+            (Tri::True, Tri::False)
+        };
+        let (mut left, mut right) = (go, go);
+        for node in &self.nodes[start as usize..(start + len) as usize] {
+            let a = node.a as usize;
+            let (l, r) = if node.a == h {
+                (atom3(node, lo[a], m - 1), atom3(node, m, hi[a]))
+            } else {
+                let t = atom3(node, lo[a], hi[a]);
+                (t, t)
+            };
+            left = join(left, l, stop);
+            right = join(right, r, stop);
+            if left == stop && right == stop {
+                break;
+            }
+        }
+        (left, right)
     }
 
     fn push(&mut self, kind: Kind, a: u32, b: u32) -> u32 {
@@ -280,52 +387,66 @@ impl Compiled {
     }
 
     /// Adds `f` (negated when `neg`) to the arena in negation normal form.
-    fn add(&mut self, f: &Formula, neg: bool) -> u32 {
+    ///
+    /// `cells[id]` is the point cell of the constant of the atom with traversal id `id`;
+    /// `next` counts atoms in the same order as the constant-collection pass.
+    fn add(&mut self, f: &Formula, neg: bool, cells: &[u32], next: &mut usize) -> u32 {
         match f {
             Formula::Const(b) => {
                 let kind = if *b != neg { Kind::True } else { Kind::False };
                 self.push(kind, 0, 0)
             }
-            Formula::Not(g) => self.add(g, !neg),
+            Formula::Not(g) => self.add(g, !neg, cells, next),
             Formula::And(fs) | Formula::Or(fs) => {
                 let conj = matches!(f, Formula::And(_)) != neg;
-                let children: Vec<u32> = fs.iter().map(|g| self.add(g, neg)).collect();
+                let children: Vec<u32> = fs.iter().map(|g| self.add(g, neg, cells, next)).collect();
                 let start = self.kids.len() as u32;
                 self.kids.extend(&children);
                 let kind = if conj { Kind::And } else { Kind::Or };
                 self.push(kind, start, children.len() as u32)
             }
-            Formula::Atom(a) => match as_threshold(a) {
-                None => {
-                    let kind = if a.cmp.holds(0.0, a.constant) != neg {
+            Formula::Atom(a) => {
+                let id = *next;
+                *next += 1;
+                self.add_atom(a, neg, cells.get(id).copied())
+            }
+        }
+    }
+
+    fn add_atom(&mut self, a: &super::problem::Atom, neg: bool, cell: Option<u32>) -> u32 {
+        match as_threshold(a) {
+            None => {
+                let kind = if a.cmp.holds(0.0, a.constant) != neg {
+                    Kind::True
+                } else {
+                    Kind::False
+                };
+                self.push(kind, 0, 0)
+            }
+            Some((h, cmp, c)) => {
+                let cmp = if neg { cmp.negate() } else { cmp };
+                if !c.is_finite() {
+                    let kind = if cmp.holds(0.0, c) {
                         Kind::True
                     } else {
                         Kind::False
                     };
-                    self.push(kind, 0, 0)
+                    return self.push(kind, 0, 0);
                 }
-                Some((h, cmp, c)) => {
-                    let cmp = if neg { cmp.negate() } else { cmp };
-                    if !c.is_finite() {
-                        let kind = if cmp.holds(0.0, c) {
-                            Kind::True
-                        } else {
-                            Kind::False
-                        };
-                        return self.push(kind, 0, 0);
-                    }
-                    let p = point_cell(&self.consts[h], c);
-                    let (kind, t) = match cmp {
-                        Cmp::Lt => (Kind::Below, p),
-                        Cmp::Le => (Kind::Below, p + 1),
-                        Cmp::Gt => (Kind::AtLeast, p + 1),
-                        Cmp::Ge => (Kind::AtLeast, p),
-                        Cmp::Eq => (Kind::Is, p),
-                        Cmp::Ne => (Kind::IsNot, p),
-                    };
-                    self.push(kind, h as u32, t)
-                }
-            },
+                let p = match cell {
+                    Some(p) => p,
+                    None => point_cell(&self.consts[h], c),
+                };
+                let (kind, t) = match cmp {
+                    Cmp::Lt => (Kind::Below, p),
+                    Cmp::Le => (Kind::Below, p + 1),
+                    Cmp::Gt => (Kind::AtLeast, p + 1),
+                    Cmp::Ge => (Kind::AtLeast, p),
+                    Cmp::Eq => (Kind::Is, p),
+                    Cmp::Ne => (Kind::IsNot, p),
+                };
+                self.push(kind, h as u32, t)
+            }
         }
     }
 
@@ -340,10 +461,7 @@ impl Compiled {
         match node.kind {
             Kind::False => Tri::False,
             Kind::True => Tri::True,
-            Kind::Below => below(lo[h], hi[h], node.b),
-            Kind::AtLeast => not(below(lo[h], hi[h], node.b)),
-            Kind::Is => is(lo[h], hi[h], node.b),
-            Kind::IsNot => not(is(lo[h], hi[h], node.b)),
+            Kind::Below | Kind::AtLeast | Kind::Is | Kind::IsNot => atom3(&node, lo[h], hi[h]),
             Kind::And | Kind::Or => {
                 let conj = node.kind == Kind::And;
                 let (stop, go) = if conj {
@@ -389,6 +507,39 @@ fn unsigned_zero(c: f64) -> f64 {
         0.0
     } else {
         c
+    }
+}
+
+impl Kind {
+    pub fn is_atom(self) -> bool {
+        matches!(self, Kind::Below | Kind::AtLeast | Kind::Is | Kind::IsNot)
+    }
+}
+
+/// Truth of an atom node when its hole ranges over cells `lo..=hi`.
+#[inline]
+fn atom3(node: &Node, lo: u32, hi: u32) -> Tri {
+    match node.kind {
+        Kind::Below => below(lo, hi, node.b),
+        Kind::AtLeast => not(below(lo, hi, node.b)),
+        Kind::Is => is(lo, hi, node.b),
+        Kind::IsNot => not(is(lo, hi, node.b)),
+        Kind::True => Tri::True,
+        Kind::False => Tri::False,
+        Kind::And | Kind::Or => Tri::Unknown,
+    }
+}
+
+/// Adds one child's truth to a running conjunction (`stop` = false) or disjunction
+/// (`stop` = true).
+#[inline]
+fn join(acc: Tri, x: Tri, stop: Tri) -> Tri {
+    if acc == stop || x == stop {
+        stop
+    } else if x == Tri::Unknown {
+        Tri::Unknown
+    } else {
+        acc
     }
 }
 

@@ -45,11 +45,16 @@ pub fn solve(problem: &Problem, backend: Backend, limits: &Limits) -> Result<Sol
     let started = Instant::now();
     let deadline = started + limits.time;
     grid::validate(problem)?;
-    let exact_shape = grid::unsupported_shape(problem).is_none();
     let mut solution = match backend {
-        Backend::Exact => solve_exact(problem, deadline)?,
-        Backend::Auto if exact_shape => solve_exact(problem, deadline)?,
-        Backend::Auto | Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb)?,
+        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, deadline)?,
+        Backend::Auto => match Compiled::new(problem) {
+            Ok(compiled) => solve_exact(compiled, problem, deadline)?,
+            Err(SolveError::UnsupportedShape(_)) => {
+                solve_with_z3(problem, deadline, limits.memory_mb)?
+            }
+            Err(e) => return Err(e),
+        },
+        Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb)?,
     };
     solution.stats.elapsed = started.elapsed();
     Ok(solution)
@@ -60,8 +65,11 @@ pub fn exact_supports(problem: &Problem) -> bool {
     grid::unsupported_shape(problem).is_none()
 }
 
-fn solve_exact(problem: &Problem, deadline: Instant) -> Result<Solution, SolveError> {
-    let compiled = Compiled::new(problem)?;
+fn solve_exact(
+    compiled: Compiled,
+    problem: &Problem,
+    deadline: Instant,
+) -> Result<Solution, SolveError> {
     let outcome = exact::search(&compiled, deadline);
     if outcome.point.is_none() && outcome.optimal {
         return Err(SolveError::Infeasible);
