@@ -120,7 +120,7 @@ fn residual(p: &Pixel) -> Formula {
 fn problem(px: &[Pixel]) -> Problem {
     let mut merger = Merger::new();
     for (i, p) in px.iter().enumerate() {
-        merger.add(&residual(p), 1, i);
+        merger.add_owned(residual(p), 1, i);
     }
     let mut holes: Vec<HoleSpec> = (0..12)
         .map(|h| HoleSpec::bounded(format!("h{h}"), 0.0, f64::INFINITY))

@@ -25,13 +25,18 @@ use rayon::prelude::*;
 
 use super::grid::{Compiled, Kind, Tri};
 use super::profile::{ascend, hard_part, objective, soft_part};
+use super::trim::trim;
 
 /// Undecided constraints inspected to choose a split.
 pub const SAMPLE: usize = 512;
 /// Work lists longer than this are filtered in parallel.
 const PARALLEL_FROM: usize = 1 << 15;
+/// Boxes with at least this many undecided constraints probe their split hole first.
+const TRIM_FROM: usize = 2048;
+/// Rounds of probing every hole at the root.
+const TRIM_ROUNDS: usize = 2;
 /// Coordinate-ascent rounds for the seed.
-const SEED_ROUNDS: usize = 3;
+const SEED_ROUNDS: usize = 2;
 
 pub struct Outcome {
     /// The best point found, if any satisfies the hard constraints.
@@ -82,13 +87,34 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
         return outcome;
     }
 
-    let lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-    let hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
+    let mut lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
+    let mut hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
     let all: Vec<u32> = (0..c.cons.len() as u32).collect();
-    let root = refine(c, &all, &lo, &hi);
+    let mut root = refine(c, &all, &lo, &hi);
     if root.hard_false {
         outcome.optimal = true;
         return outcome;
+    }
+    if outcome.point.is_some() {
+        for _ in 0..TRIM_ROUNDS {
+            for h in 0..c.holes() {
+                match trim(c, &lo, &hi, &root.list, root.sat, h, outcome.best) {
+                    Some((a, b)) => (lo[h], hi[h]) = (a, b),
+                    None => {
+                        // No point of the box beats the seed: it is optimal.
+                        outcome.optimal = true;
+                        return outcome;
+                    }
+                }
+            }
+            let sat = root.sat;
+            root = refine(c, &root.list, &lo, &hi);
+            root.sat += sat;
+            if root.hard_false {
+                outcome.optimal = true;
+                return outcome;
+            }
+        }
     }
     let mut stack = vec![Frame {
         lo,
@@ -97,7 +123,7 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
         sat: root.sat,
         unknown: root.unknown,
     }];
-    while let Some(f) = stack.pop() {
+    while let Some(mut f) = stack.pop() {
         outcome.nodes += 1;
         if Instant::now() >= deadline {
             return outcome;
@@ -111,7 +137,28 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
             outcome.point = Some(f.lo);
             continue;
         }
-        let (h, m) = choose_split(c, &f);
+        let (h, mut m) = choose_split(c, &f);
+        if f.list.len() >= TRIM_FROM && outcome.point.is_some() {
+            // Long work lists make deep splitting expensive; probe the hole first.
+            let Some((a, b)) = trim(c, &f.lo, &f.hi, &f.list, f.sat, h, outcome.best) else {
+                continue;
+            };
+            (f.lo[h], f.hi[h]) = (a, b);
+            if a == b {
+                let r = refine(c, &f.list, &f.lo, &f.hi);
+                let sat = f.sat + r.sat;
+                if !r.hard_false && !beaten(sat + r.unknown, &outcome) {
+                    stack.push(Frame {
+                        list: r.list,
+                        sat,
+                        unknown: r.unknown,
+                        ..f
+                    });
+                }
+                continue;
+            }
+            m = m.clamp(a + 1, b);
+        }
         let mut left_hi = f.hi.clone();
         left_hi[h] = m - 1;
         let mut right_lo = f.lo.clone();

@@ -518,7 +518,7 @@ impl Kind {
 
 /// Truth of an atom node when its hole ranges over cells `lo..=hi`.
 #[inline]
-fn atom3(node: &Node, lo: u32, hi: u32) -> Tri {
+pub fn atom3(node: &Node, lo: u32, hi: u32) -> Tri {
     match node.kind {
         Kind::Below => below(lo, hi, node.b),
         Kind::AtLeast => not(below(lo, hi, node.b)),
@@ -533,7 +533,7 @@ fn atom3(node: &Node, lo: u32, hi: u32) -> Tri {
 /// Adds one child's truth to a running conjunction (`stop` = false) or disjunction
 /// (`stop` = true).
 #[inline]
-fn join(acc: Tri, x: Tri, stop: Tri) -> Tri {
+pub fn join(acc: Tri, x: Tri, stop: Tri) -> Tri {
     if acc == stop || x == stop {
         stop
     } else if x == Tri::Unknown {

@@ -32,6 +32,11 @@ impl Merger {
         self.add_simplified(formula.simplify(), weight, tag)
     }
 
+    /// Like [`Merger::add`], taking the formula by value (cheaper: no copy is made).
+    pub fn add_owned(&mut self, formula: Formula, weight: u64, tag: usize) -> usize {
+        self.add_simplified(formula.into_simplified(), weight, tag)
+    }
+
     /// Like [`Merger::add`] for a formula the caller already simplified.
     pub fn add_simplified(&mut self, formula: Formula, weight: u64, tag: usize) -> usize {
         let mut hasher = DefaultHasher::new();
@@ -70,7 +75,7 @@ impl Merger {
 pub fn merge(soft: impl IntoIterator<Item = Soft>) -> Vec<Soft> {
     let mut merger = Merger::new();
     for s in soft {
-        merger.add(&s.formula, s.weight, s.tag);
+        merger.add_owned(s.formula, s.weight, s.tag);
     }
     merger.finish()
 }

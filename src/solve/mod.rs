@@ -26,7 +26,9 @@ mod grid;
 mod merge;
 mod problem;
 mod profile;
+mod segments;
 mod simplify;
+mod trim;
 mod values;
 mod z3_backend;
 

@@ -10,7 +10,8 @@
 //! Profiles drive the coordinate ascent that seeds the exact search, the polishing of z3's
 //! model, and the intervals reported to the user.
 
-use super::grid::{Compiled, Kind, Tri};
+use super::grid::{Compiled, Tri};
+use super::segments::Segmenter;
 
 /// `hard_satisfied << 64 | soft_weight`.
 pub type Key = u128;
@@ -47,80 +48,35 @@ pub fn objective(c: &Compiled, point: &[u32]) -> Key {
 pub fn profile(c: &Compiled, h: usize, point: &[u32]) -> Vec<Key> {
     let (blo, bhi) = c.bounds[h];
     let len = (bhi - blo + 1) as usize;
-    let mut soft = vec![0i128; len + 1];
-    let mut hard = vec![0i64; len + 1];
-    let mut lo = point.to_vec();
-    let mut hi = point.to_vec();
-    let mut cuts: Vec<u32> = Vec::new();
+    // Differences wrap modulo 2^64; every prefix sum is a true weight in 0..=u64::MAX, so
+    // wrapping arithmetic gives it exactly with half the memory of i128.
+    let mut soft = vec![0u64; len + 1];
+    let mut hard = vec![0u64; len + 1];
+    let mut seg = Segmenter::new(point, point);
     for &ci in &c.by_hole[h] {
         let con = c.cons[ci as usize];
-        lo[h] = blo;
-        hi[h] = bhi;
-        let whole = c.eval3(con.root, &lo, &hi);
-        let mut add = |from: u32, to_excl: u32| {
-            let (a, b) = ((from - blo) as usize, (to_excl - blo) as usize);
-            if con.hard {
-                hard[a] += 1;
-                hard[b] -= 1;
+        seg.scan(c, &con, h, (blo, bhi), &mut |from, to, t| {
+            if t != Tri::True {
+                return;
+            }
+            let (a, b) = ((from - blo) as usize, (to - blo) as usize);
+            let (arr, w) = if con.hard {
+                (&mut hard, 1)
             } else {
-                soft[a] += i128::from(con.weight);
-                soft[b] -= i128::from(con.weight);
-            }
-        };
-        match whole {
-            Tri::False => {}
-            Tri::True => add(blo, bhi + 1),
-            Tri::Unknown => {
-                // The constraint changes truth only where one of its atoms on `h` does:
-                // cut the range there and evaluate one cell per segment.
-                cuts.clear();
-                cuts.push(blo);
-                collect_cuts(c, con.root, h as u32, blo, bhi, &mut cuts);
-                cuts.sort_unstable();
-                cuts.dedup();
-                for (j, &s) in cuts.iter().enumerate() {
-                    let end = cuts.get(j + 1).copied().unwrap_or(bhi + 1);
-                    lo[h] = s;
-                    hi[h] = s;
-                    if c.eval3(con.root, &lo, &hi) == Tri::True {
-                        add(s, end);
-                    }
-                }
-            }
-        }
+                (&mut soft, con.weight)
+            };
+            arr[a] = arr[a].wrapping_add(w);
+            arr[b] = arr[b].wrapping_sub(w);
+        });
     }
-    let (mut s, mut k) = (0i128, 0i64);
+    let (mut s, mut k) = (0u64, 0u64);
     (0..len)
         .map(|i| {
-            s += soft[i];
-            k += hard[i];
-            // Both running sums count satisfied constraints, so they are never negative.
-            key(k.max(0) as u64, s.clamp(0, i128::from(u64::MAX)) as u64)
+            s = s.wrapping_add(soft[i]);
+            k = k.wrapping_add(hard[i]);
+            key(k, s)
         })
         .collect()
-}
-
-/// Pushes the cells in `(blo, bhi]` where an atom of hole `h` under `n` changes truth.
-fn collect_cuts(c: &Compiled, n: u32, h: u32, blo: u32, bhi: u32, cuts: &mut Vec<u32>) {
-    let node = c.nodes[n as usize];
-    let mut cut = |t: u32| {
-        if t > blo && t <= bhi {
-            cuts.push(t);
-        }
-    };
-    match node.kind {
-        Kind::Below | Kind::AtLeast if node.a == h => cut(node.b),
-        Kind::Is | Kind::IsNot if node.a == h => {
-            cut(node.b);
-            cut(node.b + 1);
-        }
-        Kind::And | Kind::Or => {
-            for &k in &c.kids[node.a as usize..(node.a + node.b) as usize] {
-                collect_cuts(c, k, h, blo, bhi, cuts);
-            }
-        }
-        _ => {}
-    }
 }
 
 /// Coordinate ascent from `point`: each hole in turn moves to the best cell of its profile

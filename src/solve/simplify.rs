@@ -16,6 +16,12 @@ use super::problem::{Atom, Formula};
 impl Formula {
     /// An equivalent formula in canonical negation normal form (see the module docs).
     pub fn simplify(&self) -> Formula {
+        nnf(self.clone(), false)
+    }
+
+    /// [`Formula::simplify`] reusing this formula's allocations (atoms keep their term
+    /// vectors), for callers that produce residuals by the million.
+    pub fn into_simplified(self) -> Formula {
         nnf(self, false)
     }
 
@@ -25,18 +31,18 @@ impl Formula {
     }
 }
 
-fn nnf(f: &Formula, negated: bool) -> Formula {
+fn nnf(f: Formula, negated: bool) -> Formula {
     match f {
-        Formula::Const(b) => Formula::Const(*b != negated),
+        Formula::Const(b) => Formula::Const(b != negated),
         Formula::Atom(a) => normalise_atom(a, negated),
-        Formula::Not(g) => nnf(g, !negated),
+        Formula::Not(g) => nnf(*g, !negated),
         Formula::And(fs) => junction(fs, negated, !negated),
         Formula::Or(fs) => junction(fs, negated, negated),
     }
 }
 
 /// Simplifies the children of an `And` (`conjunction`) or `Or` under `negated`.
-fn junction(fs: &[Formula], negated: bool, conjunction: bool) -> Formula {
+fn junction(fs: Vec<Formula>, negated: bool, conjunction: bool) -> Formula {
     // The absorbing element: false for a conjunction, true for a disjunction.
     let absorbing = !conjunction;
     let mut kids = Vec::with_capacity(fs.len());
@@ -59,16 +65,18 @@ fn junction(fs: &[Formula], negated: bool, conjunction: bool) -> Formula {
     }
 }
 
-fn normalise_atom(a: &Atom, negated: bool) -> Formula {
+fn normalise_atom(a: Atom, negated: bool) -> Formula {
     let cmp = if negated { a.cmp.negate() } else { a.cmp };
-    let mut terms: Vec<(usize, f64)> = a.terms.clone();
-    terms.sort_by_key(|t| t.0);
-    let mut merged: Vec<(usize, f64)> = Vec::with_capacity(terms.len());
-    for (h, c) in terms {
-        match merged.last_mut() {
-            Some(last) if last.0 == h => last.1 += c,
-            _ => merged.push((h, c)),
-        }
+    let mut merged = a.terms;
+    if merged.len() > 1 {
+        merged.sort_by_key(|t| t.0);
+        merged.dedup_by(|next, kept| {
+            let same = next.0 == kept.0;
+            if same {
+                kept.1 += next.1;
+            }
+            same
+        });
     }
     merged.retain(|t| t.1 != 0.0);
     // With finite coefficients and finite hole values the left side is finite, so the
