@@ -13,6 +13,9 @@
 use super::grid::{Compiled, Tri};
 use super::segments::Segmenter;
 
+/// Profiles over at least this many constraints are computed on two threads.
+const PARALLEL_FROM: usize = 1 << 16;
+
 /// `hard_satisfied << 64 | soft_weight`.
 pub type Key = u128;
 
@@ -50,25 +53,40 @@ pub fn profile(c: &Compiled, h: usize, point: &[u32]) -> Vec<Key> {
     let len = (bhi - blo + 1) as usize;
     // Differences wrap modulo 2^64; every prefix sum is a true weight in 0..=u64::MAX, so
     // wrapping arithmetic gives it exactly with half the memory of i128.
-    let mut soft = vec![0u64; len + 1];
-    let mut hard = vec![0u64; len + 1];
-    let mut seg = Segmenter::new(point, point);
-    for &ci in &c.by_hole[h] {
-        let con = c.cons[ci as usize];
-        seg.scan(c, &con, h, (blo, bhi), &mut |from, to, t| {
-            if t != Tri::True {
-                return;
-            }
-            let (a, b) = ((from - blo) as usize, (to - blo) as usize);
-            let (arr, w) = if con.hard {
-                (&mut hard, 1)
-            } else {
-                (&mut soft, con.weight)
-            };
-            arr[a] = arr[a].wrapping_add(w);
-            arr[b] = arr[b].wrapping_sub(w);
-        });
-    }
+    let diffs = |cons: &[u32]| {
+        let mut soft = vec![0u64; len + 1];
+        let mut hard = vec![0u64; len + 1];
+        let mut seg = Segmenter::new(point, point);
+        for &ci in cons {
+            let con = c.cons[ci as usize];
+            seg.scan(c, &con, h, (blo, bhi), &mut |from, to, t| {
+                if t != Tri::True {
+                    return;
+                }
+                let (a, b) = ((from - blo) as usize, (to - blo) as usize);
+                let (arr, w) = if con.hard {
+                    (&mut hard, 1)
+                } else {
+                    (&mut soft, con.weight)
+                };
+                arr[a] = arr[a].wrapping_add(w);
+                arr[b] = arr[b].wrapping_sub(w);
+            });
+        }
+        (soft, hard)
+    };
+    let cons = &c.by_hole[h];
+    let (soft, hard) = if cons.len() >= PARALLEL_FROM {
+        // Two halves on two threads; differences add.
+        let (left, right) = cons.split_at(cons.len() / 2);
+        let ((mut soft, mut hard), (s2, h2)) = rayon::join(|| diffs(left), || diffs(right));
+        for (x, y) in soft.iter_mut().zip(s2).chain(hard.iter_mut().zip(h2)) {
+            *x = x.wrapping_add(y);
+        }
+        (soft, hard)
+    } else {
+        diffs(cons)
+    };
     let (mut s, mut k) = (0u64, 0u64);
     (0..len)
         .map(|i| {

@@ -24,9 +24,10 @@ pub fn trim(
 ) -> Option<(u32, u32)> {
     let (blo, bhi) = (lo[h], hi[h]);
     let len = (bhi - blo + 1) as usize;
-    let mut ub = vec![0i128; len + 1];
-    let mut out = vec![0i32; len + 1];
-    let mut base = i128::from(sat);
+    // Wrapping differences: every prefix sum is a true weight (see `profile`).
+    let mut ub = vec![0u64; len + 1];
+    let mut out = vec![0u32; len + 1];
+    let mut base = sat;
     let bit = 1u64 << (h % 64);
     let mut seg = Segmenter::new(lo, hi);
     for &i in list {
@@ -34,7 +35,7 @@ pub fn trim(
         if con.mask & bit == 0 {
             // Undecided in the box and independent of `h`: undecided on every cell.
             if !con.hard {
-                base += i128::from(con.weight);
+                base = base.saturating_add(con.weight);
             }
             continue;
         }
@@ -42,24 +43,24 @@ pub fn trim(
             let (a, b) = ((from - blo) as usize, (to - blo) as usize);
             match (t, con.hard) {
                 (Tri::False, true) => {
-                    out[a] += 1;
-                    out[b] -= 1;
+                    out[a] = out[a].wrapping_add(1);
+                    out[b] = out[b].wrapping_sub(1);
                 }
                 (Tri::False, false) | (_, true) => {}
                 (_, false) => {
-                    ub[a] += i128::from(con.weight);
-                    ub[b] -= i128::from(con.weight);
+                    ub[a] = ub[a].wrapping_add(con.weight);
+                    ub[b] = ub[b].wrapping_sub(con.weight);
                 }
             }
         });
     }
-    let (mut bound, mut excluded) = (base, 0i32);
+    let (mut bound, mut excluded) = (base, 0u32);
     let mut first = None;
     let mut last = None;
     for i in 0..len {
-        bound += ub[i];
-        excluded += out[i];
-        if excluded == 0 && bound > i128::from(best) {
+        bound = bound.wrapping_add(ub[i]);
+        excluded = excluded.wrapping_add(out[i]);
+        if excluded == 0 && bound > best {
             first.get_or_insert(i);
             last = Some(i);
         }
