@@ -14,6 +14,13 @@
 //! halves decide some atoms. The search is depth first, better bound first; the incumbent
 //! is seeded by coordinate ascent and replaced only on strict improvement.
 //!
+//! Probing (`solve::trim`) does what many levels of splitting would do over long work
+//! lists: at the root every hole's range is cut down, twice over, to the cells whose
+//! one-hole upper bound beats the incumbent, and a box with at least [`TRIM_FROM`]
+//! undecided constraints probes its split hole before splitting. Both halves of a split
+//! are evaluated in one pass over the parent's list, and constraints that do not mention
+//! the split hole are carried over without evaluation.
+//!
 //! Ties: among optimal points the reported one is the first reached in this deterministic
 //! order (the seed if it is optimal; otherwise the first optimal leaf, children with equal
 //! bounds visited lower cells first). `solve::values` then moves it inside its optimal
@@ -32,7 +39,7 @@ pub const SAMPLE: usize = 512;
 /// Work lists longer than this are filtered in parallel.
 const PARALLEL_FROM: usize = 1 << 15;
 /// Boxes with at least this many undecided constraints probe their split hole first.
-const TRIM_FROM: usize = 2048;
+pub const TRIM_FROM: usize = 2048;
 /// Rounds of probing every hole at the root.
 const TRIM_ROUNDS: usize = 2;
 /// Coordinate-ascent rounds for the seed.

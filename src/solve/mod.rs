@@ -19,6 +19,17 @@
 //! the soft formulas that evaluate true at `values` (checked by evaluating them), each value
 //! lies in its interval and in its hole's bounds, and a time limit yields a solution with
 //! `optimal == false`, never an error.
+//!
+//! z3's model is mapped onto the same grid exactly (the model itself is asked how each
+//! value compares with the constants); a model cut short by the time limit is improved by
+//! coordinate ascent before it is reported, and with no model at all the exact solver's
+//! seed is used. For atoms over several holes there is no grid: z3's values are reported
+//! as they are, with single-point intervals.
+//!
+//! Files, in pipeline order: `problem` (the types), `simplify` and `merge` (canonical form
+//! and hash-consing, called by the partial evaluator), `grid` (compilation onto cells),
+//! `segments` / `profile` / `trim` (one-hole scans), `exact` (the search), `values` (the
+//! interval and value rule), `z3_backend`, `error`.
 
 mod error;
 mod exact;

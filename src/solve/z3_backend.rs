@@ -7,9 +7,12 @@
 //!
 //! Limits: the time limit is set as z3's `timeout` and also enforced by a watchdog thread
 //! that interrupts the context, because `Optimize` in z3 4.8.12 does not reliably honour
-//! the parameter in every phase. The memory limit is z3's global `memory_max_size` (MB);
-//! being global, it is set under a lock just before the context is created. An interrupted
-//! or out-of-memory run keeps z3's best model if it has one.
+//! the parameter in every phase. The memory limit is z3's global `memory_max_size` (MB,
+//! at least [`MIN_MEMORY_MB`]), in force only while `check` runs: an allocation failure
+//! anywhere else (creating the context, building terms, reading the model) makes z3 return
+//! null pointers the bindings do not expect, and crashes the process. Being process-wide,
+//! it also limits z3 runs in other threads meanwhile. An interrupted or out-of-memory run
+//! keeps z3's best model if it has one.
 
 use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::Mutex;
@@ -24,6 +27,16 @@ use super::problem::{Atom, Cmp, Formula, Problem};
 
 /// Serialises the setting of z3's process-global parameters.
 static GLOBAL_PARAMS: Mutex<()> = Mutex::new(());
+
+/// Lower memory limits are raised to this: z3 4.8.12 needs some memory for any work, and
+/// an allocation failure outside `check` crashes the bindings.
+pub const MIN_MEMORY_MB: u64 = 64;
+
+/// z3's process-wide memory limit in MB (0 = none). It takes effect at once.
+fn set_memory_limit(mb: u64) {
+    let _guard = GLOBAL_PARAMS.lock().unwrap_or_else(|p| p.into_inner());
+    z3::set_global_param("memory_max_size", &mb.to_string());
+}
 
 pub struct Z3Answer {
     /// Approximate model values, one per hole; `None` when z3 produced no model.
@@ -45,11 +58,7 @@ pub fn solve_z3(
     cfg.set_model_generation(true);
     // z3 reads 0 as "no limit": never pass it.
     cfg.set_timeout_msec((remaining.as_millis() as u64).max(1));
-    let ctx = {
-        let _guard = GLOBAL_PARAMS.lock().unwrap_or_else(|p| p.into_inner());
-        z3::set_global_param("memory_max_size", &memory_mb.max(1).to_string());
-        Context::new(&cfg)
-    };
+    let ctx = Context::new(&cfg);
     let opt = Optimize::new(&ctx);
     let holes: Vec<Real> = (0..problem.holes.len())
         .map(|i| Real::new_const(&ctx, format!("h{i}")))
@@ -82,7 +91,11 @@ pub fn solve_z3(
                 handle.interrupt();
             }
         });
+        set_memory_limit(memory_mb.max(MIN_MEMORY_MB));
         let r = opt.check(&[]);
+        // Building the model allocates too; a failed allocation outside `check` would
+        // hand the bindings a null pointer.
+        set_memory_limit(0);
         drop(done);
         r
     });
