@@ -157,3 +157,30 @@ fn both_backends_reach_28_of_29() {
         println!("  h{h} = {v:.4} in {iv:?}");
     }
 }
+
+/// Leave-one-out: learn on 28 demonstrations, predict the held-out one, for each of the
+/// 29. Plain z3 MaxSMT with thresholds at data points gets 18 of 29 (issue 4).
+#[test]
+fn leave_one_out() {
+    let Some(dir) = data_dir() else { return };
+    let p = problem(&dir);
+    let limits = Limits {
+        time: Duration::from_secs(60),
+        memory_mb: 2048,
+    };
+    let mut correct = 0;
+    for held in 0..p.soft.len() {
+        let mut train = p.clone();
+        let test = train.soft.remove(held);
+        let s = solve(&train, Backend::Exact, &limits).unwrap();
+        assert!(s.optimal);
+        if test.formula.eval(&s.values) {
+            correct += 1;
+        }
+    }
+    println!("leave-one-out: {correct} of 29 held-out demonstrations predicted correctly");
+    assert!(
+        correct > 18,
+        "leave-one-out {correct} of 29 is no better than plain z3"
+    );
+}
