@@ -116,7 +116,11 @@ fn solve_with_z3(
     };
     let answer = z3_backend::solve_z3(problem, compiled.as_ref(), deadline, memory_mb)?;
     match (&compiled, answer.cells, answer.values) {
-        (Some(c), Some(cells), _) => {
+        (Some(c), Some(mut cells), _) => {
+            // A model read after an interruption is not guaranteed to respect the bounds.
+            for (cell, &(lo, hi)) in cells.iter_mut().zip(&c.bounds) {
+                *cell = (*cell).clamp(lo, hi);
+            }
             let z3_key = profile::objective(c, &cells);
             let mut stats = stats_of(c);
             stats.z3_objective = Some(profile::soft_part(z3_key).saturating_add(c.always_weight));
