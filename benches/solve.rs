@@ -8,7 +8,8 @@
 //! Each pixel's residual goes through the [`Merger`] (the partial evaluator's path), and the
 //! timed work is merge + solve.
 //!
-//! Groups: `exact_contingency/N` for N = 10³…10⁶ labelled pixels, and `z3_vs_exact/1000`.
+//! Groups: `real_29/exact` (the paper's 29 demonstrations, when `../shared/data` is here),
+//! `exact_contingency/N` for N = 10³…10⁶ labelled pixels, and `z3_vs_exact/1000`.
 //! Before timing, each size prints its objective (and z3's at 10³) to stderr.
 
 use std::hint::black_box;
@@ -140,7 +141,35 @@ fn limits() -> Limits {
     }
 }
 
+fn z3_limits() -> Limits {
+    Limits {
+        time: Duration::from_secs(10),
+        memory_mb: 4096,
+    }
+}
+
+/// One exact solve at 10⁷ pixels when `SYNAPSE_BENCH_10M` is set (about 6 GB of memory).
+fn exact_ten_million() {
+    if std::env::var_os("SYNAPSE_BENCH_10M").is_none() {
+        return;
+    }
+    let px = pixels(10_000_000, 42);
+    let started = std::time::Instant::now();
+    let p = problem(&px);
+    let merged = started.elapsed();
+    let s = solve(&p, Backend::Exact, &limits()).expect("solves");
+    eprintln!(
+        "exact_contingency/10000000: merge {merged:?}, merge+solve {:?}, satisfied {}/{}, optimal {}, {} nodes",
+        started.elapsed(),
+        s.satisfied_weight,
+        s.total_weight,
+        s.optimal,
+        s.stats.nodes
+    );
+}
+
 fn exact_contingency(c: &mut Criterion) {
+    exact_ten_million();
     let mut group = c.benchmark_group("exact_contingency");
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
@@ -184,6 +213,25 @@ fn z3_vs_exact(c: &mut Criterion) {
         z.optimal,
         z.stats.elapsed
     );
+    // z3 beyond 10³ under its time limit, once (too slow to sample): objective reached vs
+    // the exact optimum.
+    {
+        let n = 10_000usize;
+        let px = pixels(n, 7);
+        let p = problem(&px);
+        let e = solve(&p, Backend::Exact, &limits()).expect("solves");
+        let z = solve(&p, Backend::Z3, &z3_limits()).expect("solves");
+        eprintln!(
+            "z3_vs_exact/{n}: exact {} ({:?}), z3 with a {:?} limit {} (model {:?}, optimal {}, {:?})",
+            e.satisfied_weight,
+            e.stats.elapsed,
+            z3_limits().time,
+            z.satisfied_weight,
+            z.stats.z3_objective,
+            z.optimal,
+            z.stats.elapsed
+        );
+    }
     group.bench_function("exact/1000", |b| {
         b.iter(|| black_box(solve(&p, Backend::Exact, &limits()).expect("solves")))
     });
@@ -193,5 +241,82 @@ fn z3_vs_exact(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, exact_contingency, z3_vs_exact);
+/// The paper's 29 real demonstrations under its final sketch (as in `tests/solve_real.rs`),
+/// one soft constraint per demonstration; skipped when `../shared/data` is absent.
+fn real_29(c: &mut Criterion) {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/synapse-contingency/ssr");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("real_29: skipped, {} not found", dir.display());
+        return;
+    };
+    let mut files: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    files.retain(|p| p.extension().is_some_and(|e| e == "json"));
+    files.sort();
+    let feature = |f: &serde_json::Value, name: &str| {
+        let v = f[name].as_f64().unwrap_or(f64::NAN);
+        if v == 1111.0 {
+            f64::INFINITY
+        } else {
+            v
+        }
+    };
+    const RULE1: [&str; 9] = [
+        "distance_to_person",
+        "distance_to_pole",
+        "frontal_distance_entrance",
+        "distance_to_bush",
+        "distance_to_barricade",
+        "distance_to_tree",
+        "distance_to_board",
+        "frontal_distance_staircase",
+        "distance_to_car",
+    ];
+    let mut merger = Merger::new();
+    for (tag, path) in files.iter().enumerate() {
+        let text = std::fs::read_to_string(path).expect("readable demonstration");
+        let demo: serde_json::Value = serde_json::from_str(&text).expect("JSON demonstration");
+        let f = &demo["ldips_features"];
+        let terrain = f["terrain"].as_f64();
+        let mut rule1 = vec![
+            Formula::Const(terrain == Some(0.0)),
+            Formula::Const(f["in_the_way"].as_f64() == Some(0.0)),
+        ];
+        for (h, name) in RULE1.iter().enumerate() {
+            rule1.push(Formula::threshold(h, Cmp::Lt, feature(f, name)));
+        }
+        rule1.push(Formula::threshold(SLOPE, Cmp::Gt, feature(f, "slope")));
+        let rule2 = Formula::And(vec![
+            Formula::Const(terrain == Some(3.0)),
+            Formula::threshold(10, Cmp::Lt, feature(f, "frontal_distance_entrance")),
+            Formula::threshold(11, Cmp::Lt, feature(f, "distance_to_wall")),
+        ]);
+        let safe = Formula::Or(vec![Formula::And(rule1), rule2]);
+        let formula = if demo["label"] == "SAFE" {
+            safe
+        } else {
+            safe.not()
+        };
+        merger.add_owned(formula, 1, tag);
+    }
+    let mut holes: Vec<HoleSpec> = (0..12)
+        .map(|h| HoleSpec::bounded(format!("h{h}"), 0.0, f64::INFINITY))
+        .collect();
+    holes[SLOPE].hi = 90.0;
+    let p = Problem {
+        holes,
+        soft: merger.finish(),
+        hard: vec![],
+    };
+    let s = solve(&p, Backend::Exact, &limits()).expect("solves");
+    eprintln!(
+        "real_29: satisfied {}/{}, optimal {}, {:?}",
+        s.satisfied_weight, s.total_weight, s.optimal, s.stats.elapsed
+    );
+    c.bench_function("real_29/exact", |b| {
+        b.iter(|| black_box(solve(&p, Backend::Exact, &limits()).expect("solves")))
+    });
+}
+
+criterion_group!(benches, real_29, exact_contingency, z3_vs_exact);
 criterion_main!(benches);
