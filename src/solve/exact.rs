@@ -74,7 +74,7 @@ struct Refined {
 
 pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-    let seed = ascend(c, start, SEED_ROUNDS);
+    let seed = ascend(c, start, SEED_ROUNDS, deadline);
     let seed_key = objective(c, &seed);
     let mut point = None;
     let mut best = 0u64;
@@ -105,6 +105,9 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     if outcome.point.is_some() {
         for _ in 0..TRIM_ROUNDS {
             for h in 0..c.holes() {
+                if Instant::now() >= deadline {
+                    return outcome;
+                }
                 match trim(c, &lo, &hi, &root.list, root.sat, h, outcome.best) {
                     Some((a, b)) => (lo[h], hi[h]) = (a, b),
                     None => {

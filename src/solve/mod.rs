@@ -53,6 +53,10 @@ pub use problem::{
 
 use grid::Compiled;
 
+/// Time allowed after the deadline for post-processing (improving a cut-short z3 model,
+/// placing values), so that even a solver stopped at its limit reports intervals.
+const POLISH_GRACE: std::time::Duration = std::time::Duration::from_millis(200);
+
 /// Solves `problem` with `backend` within `limits` (see the module docs).
 pub fn solve(problem: &Problem, backend: Backend, limits: &Limits) -> Result<Solution, SolveError> {
     let started = Instant::now();
@@ -101,6 +105,7 @@ fn solve_exact(
         outcome.optimal,
         Backend::Exact,
         stats,
+        deadline,
     ))
 }
 
@@ -128,7 +133,7 @@ fn solve_with_z3(
             let point = if answer.optimal {
                 cells
             } else {
-                profile::ascend(c, cells, 2)
+                profile::ascend(c, cells, 2, deadline + POLISH_GRACE)
             };
             Ok(finish(
                 problem,
@@ -137,13 +142,22 @@ fn solve_with_z3(
                 answer.optimal,
                 Backend::Z3,
                 stats,
+                deadline,
             ))
         }
         (Some(c), None, _) => {
             // No model before the limit: fall back to the exact solver's seed.
             let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-            let point = profile::ascend(c, start, 2);
-            Ok(finish(problem, c, point, false, Backend::Z3, stats_of(c)))
+            let point = profile::ascend(c, start, 2, deadline + POLISH_GRACE);
+            Ok(finish(
+                problem,
+                c,
+                point,
+                false,
+                Backend::Z3,
+                stats_of(c),
+                deadline,
+            ))
         }
         (None, _, values) => {
             let stats = Stats {
@@ -201,8 +215,9 @@ fn finish(
     optimal: bool,
     backend: Backend,
     stats: Stats,
+    deadline: Instant,
 ) -> Solution {
-    let placed = values::place(c, point);
+    let placed = values::place(c, point, deadline + POLISH_GRACE);
     let intervals = placed.intervals;
     let mut s = report_values(problem, placed.values, |_| Vec::new(), optimal, stats);
     s.intervals = intervals;

@@ -10,6 +10,8 @@
 //! Profiles drive the coordinate ascent that seeds the exact search, the polishing of z3's
 //! model, and the intervals reported to the user.
 
+use std::time::Instant;
+
 use super::grid::{Compiled, Tri};
 use super::segments::Segmenter;
 
@@ -99,11 +101,14 @@ pub fn profile(c: &Compiled, h: usize, point: &[u32]) -> Vec<Key> {
 
 /// Coordinate ascent from `point`: each hole in turn moves to the best cell of its profile
 /// (staying put on ties, else the lowest best cell), until a full round changes nothing or
-/// `rounds` rounds are done. Returns the final point.
-pub fn ascend(c: &Compiled, mut point: Vec<u32>, rounds: usize) -> Vec<u32> {
+/// `rounds` rounds are done, or the deadline passes. Returns the final point.
+pub fn ascend(c: &Compiled, mut point: Vec<u32>, rounds: usize, deadline: Instant) -> Vec<u32> {
     for _ in 0..rounds {
         let mut moved = false;
         for h in 0..c.holes() {
+            if Instant::now() >= deadline {
+                return point;
+            }
             let prof = profile(c, h, &point);
             let blo = c.bounds[h].0;
             let here = prof[(point[h] - blo) as usize];

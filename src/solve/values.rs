@@ -23,6 +23,8 @@
 //! (at most [`MAX_ROUNDS`]), so the final point is as optimal as the input and every value
 //! lies inside its reported interval.
 
+use std::time::Instant;
+
 use super::grid::Compiled;
 use super::problem::Interval;
 use super::profile::profile;
@@ -34,7 +36,11 @@ pub struct Placed {
     pub intervals: Vec<Interval>,
 }
 
-pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
+/// Places values and intervals (see the module docs). Past `deadline` no new round
+/// starts; the first round always runs, so every hole gets an interval, but after a cut
+/// the intervals of holes visited early were computed with the later holes where they
+/// were then (the values still keep the objective, and each lies in its interval).
+pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
     let n = c.holes();
     let mut values = vec![0.0; n];
     let mut intervals = vec![
@@ -81,7 +87,7 @@ pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
             point[h] = cell;
             values[h] = v;
         }
-        if !moved {
+        if !moved || Instant::now() >= deadline {
             break;
         }
     }
