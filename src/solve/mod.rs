@@ -19,6 +19,17 @@
 //! the soft formulas that evaluate true at `values` (checked by evaluating them), each value
 //! lies in its interval and in its hole's bounds, and a time limit yields a solution with
 //! `optimal == false`, never an error.
+//!
+//! z3's model is mapped onto the same grid exactly (the model itself is asked how each
+//! value compares with the constants); a model cut short by the time limit is improved by
+//! coordinate ascent before it is reported, and with no model at all the exact solver's
+//! seed is used. For atoms over several holes there is no grid: z3's values are reported
+//! as they are, with single-point intervals.
+//!
+//! Files, in pipeline order: `problem` (the types), `simplify` and `merge` (canonical form
+//! and hash-consing, called by the partial evaluator), `grid` (compilation onto cells),
+//! `segments` / `profile` / `trim` (one-hole scans), `exact` (the search), `values` (the
+//! interval and value rule), `z3_backend`, `error`.
 
 mod error;
 mod exact;
@@ -26,7 +37,9 @@ mod grid;
 mod merge;
 mod problem;
 mod profile;
+mod segments;
 mod simplify;
+mod trim;
 mod values;
 mod z3_backend;
 
@@ -40,16 +53,25 @@ pub use problem::{
 
 use grid::Compiled;
 
+/// Time allowed after the deadline for post-processing (improving a cut-short z3 model,
+/// placing values), so that even a solver stopped at its limit reports intervals.
+const POLISH_GRACE: std::time::Duration = std::time::Duration::from_millis(200);
+
 /// Solves `problem` with `backend` within `limits` (see the module docs).
 pub fn solve(problem: &Problem, backend: Backend, limits: &Limits) -> Result<Solution, SolveError> {
     let started = Instant::now();
     let deadline = started + limits.time;
     grid::validate(problem)?;
-    let exact_shape = grid::unsupported_shape(problem).is_none();
     let mut solution = match backend {
-        Backend::Exact => solve_exact(problem, deadline)?,
-        Backend::Auto if exact_shape => solve_exact(problem, deadline)?,
-        Backend::Auto | Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb)?,
+        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, deadline)?,
+        Backend::Auto => match Compiled::new(problem) {
+            Ok(compiled) => solve_exact(compiled, problem, deadline)?,
+            Err(SolveError::UnsupportedShape(_)) => {
+                solve_with_z3(problem, deadline, limits.memory_mb)?
+            }
+            Err(e) => return Err(e),
+        },
+        Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb)?,
     };
     solution.stats.elapsed = started.elapsed();
     Ok(solution)
@@ -60,8 +82,11 @@ pub fn exact_supports(problem: &Problem) -> bool {
     grid::unsupported_shape(problem).is_none()
 }
 
-fn solve_exact(problem: &Problem, deadline: Instant) -> Result<Solution, SolveError> {
-    let compiled = Compiled::new(problem)?;
+fn solve_exact(
+    compiled: Compiled,
+    problem: &Problem,
+    deadline: Instant,
+) -> Result<Solution, SolveError> {
     let outcome = exact::search(&compiled, deadline);
     if outcome.point.is_none() && outcome.optimal {
         return Err(SolveError::Infeasible);
@@ -80,6 +105,7 @@ fn solve_exact(problem: &Problem, deadline: Instant) -> Result<Solution, SolveEr
         outcome.optimal,
         Backend::Exact,
         stats,
+        deadline,
     ))
 }
 
@@ -95,7 +121,11 @@ fn solve_with_z3(
     };
     let answer = z3_backend::solve_z3(problem, compiled.as_ref(), deadline, memory_mb)?;
     match (&compiled, answer.cells, answer.values) {
-        (Some(c), Some(cells), _) => {
+        (Some(c), Some(mut cells), _) => {
+            // A model read after an interruption is not guaranteed to respect the bounds.
+            for (cell, &(lo, hi)) in cells.iter_mut().zip(&c.bounds) {
+                *cell = (*cell).clamp(lo, hi);
+            }
             let z3_key = profile::objective(c, &cells);
             let mut stats = stats_of(c);
             stats.z3_objective = Some(profile::soft_part(z3_key).saturating_add(c.always_weight));
@@ -103,7 +133,7 @@ fn solve_with_z3(
             let point = if answer.optimal {
                 cells
             } else {
-                profile::ascend(c, cells, 2)
+                profile::ascend(c, cells, 2, deadline + POLISH_GRACE)
             };
             Ok(finish(
                 problem,
@@ -112,13 +142,22 @@ fn solve_with_z3(
                 answer.optimal,
                 Backend::Z3,
                 stats,
+                deadline,
             ))
         }
         (Some(c), None, _) => {
             // No model before the limit: fall back to the exact solver's seed.
             let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-            let point = profile::ascend(c, start, 2);
-            Ok(finish(problem, c, point, false, Backend::Z3, stats_of(c)))
+            let point = profile::ascend(c, start, 2, deadline + POLISH_GRACE);
+            Ok(finish(
+                problem,
+                c,
+                point,
+                false,
+                Backend::Z3,
+                stats_of(c),
+                deadline,
+            ))
         }
         (None, _, values) => {
             let stats = Stats {
@@ -176,8 +215,9 @@ fn finish(
     optimal: bool,
     backend: Backend,
     stats: Stats,
+    deadline: Instant,
 ) -> Solution {
-    let placed = values::place(c, point);
+    let placed = values::place(c, point, deadline + POLISH_GRACE);
     let intervals = placed.intervals;
     let mut s = report_values(problem, placed.values, |_| Vec::new(), optimal, stats);
     s.intervals = intervals;
