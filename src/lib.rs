@@ -13,6 +13,7 @@ pub mod format;
 pub mod fsutil;
 pub mod holes;
 pub mod load;
+pub mod lsp;
 pub mod source;
 pub mod stdlib;
 pub mod syntax;

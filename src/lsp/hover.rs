@@ -1,0 +1,118 @@
+//! Hover: what the thing under the cursor is.
+//!
+//! A concept or builtin shows its signature and doc comment; a hole its type and, once
+//! learned, its value, optimal interval and the demonstrations it came from; a class,
+//! label, parameter or preference what it is; any other expression its type.
+
+use lsp_types::{Hover, HoverContents, MarkupContent, MarkupKind};
+
+use super::describe;
+use super::lookup::{self, Target};
+use super::position::TextLines;
+use crate::load::Compiled;
+use crate::syntax::ast::ClassKind;
+
+/// The hover at byte `offset` of the document, `None` when there is nothing there.
+pub fn hover(compiled: &Compiled, text: &str, offset: usize, markdown: bool) -> Option<Hover> {
+    let found = lookup::at(compiled, offset)?;
+    let program = &compiled.checked.program;
+    let (code, prose): (String, Vec<String>) = match &found.target {
+        Target::Concept(id) => {
+            let c = program.concepts.get(*id)?;
+            (
+                describe::concept_signature(c),
+                doc_and_home(compiled, c.doc.as_deref(), c.origin.file),
+            )
+        }
+        Target::Builtin(id) => {
+            let b = program.builtins.get(*id)?;
+            let mut prose = doc_and_home(compiled, b.doc.as_deref(), b.origin.file);
+            prose.push("Implemented in Rust over the scene's perception maps.".to_string());
+            (describe::builtin_signature(b), prose)
+        }
+        Target::Hole(id) => {
+            let h = program.holes.get(*id)?;
+            (
+                format!("{}: {}", h.display(), describe::type_name(program, h.ty)),
+                describe::hole_facts(h),
+            )
+        }
+        Target::Class(name, kind) => {
+            let kind = match kind {
+                ClassKind::Object => "object",
+                ClassKind::Terrain => "terrain",
+            };
+            (
+                format!("{name}: {kind}"),
+                vec![format!("A class of the domain's {kind}s.")],
+            )
+        }
+        Target::Label { preference, label } => {
+            let p = program.preferences.get(*preference)?;
+            let name = p.labels.get(*label)?;
+            (
+                format!(
+                    "{name}: {}",
+                    describe::type_name(program, crate::check::types::Type::Label(*preference))
+                ),
+                vec![format!(
+                    "A label of `{}`.",
+                    describe::preference_signature(p)
+                )],
+            )
+        }
+        Target::Param { name, ty, of } => (
+            format!("{name}: {ty}"),
+            vec![format!("A parameter of `{of}`.")],
+        ),
+        Target::Preference(index) => {
+            let p = program.preferences.get(*index)?;
+            let mut prose: Vec<String> = p.doc.iter().cloned().collect();
+            prose.push(format!(
+                "{} rule{}.",
+                p.rules.len(),
+                if p.rules.len() == 1 { "" } else { "s" }
+            ));
+            (describe::preference_signature(p), prose)
+        }
+        Target::Expr(e) => (describe::type_name(program, e.ty), Vec::new()),
+    };
+    let lines = TextLines::new(text);
+    Some(Hover {
+        contents: HoverContents::Markup(render(&code, &prose, markdown)),
+        range: Some(lines.range(&found.span)),
+    })
+}
+
+/// The doc comment, and where the definition lives when it is not this document.
+fn doc_and_home(compiled: &Compiled, doc: Option<&str>, file: usize) -> Vec<String> {
+    let mut prose: Vec<String> = doc.map(str::to_string).into_iter().collect();
+    if file != compiled.root() {
+        prose.push(format!("Defined in {}.", compiled.sources.name(file)));
+    }
+    prose
+}
+
+fn render(code: &str, prose: &[String], markdown: bool) -> MarkupContent {
+    let value = if markdown {
+        let mut out = format!("```synapse\n{code}\n```");
+        for p in prose {
+            out.push_str("\n\n");
+            out.push_str(p);
+        }
+        out
+    } else {
+        std::iter::once(code.to_string())
+            .chain(prose.iter().cloned())
+            .collect::<Vec<_>>()
+            .join("\n\n")
+    };
+    MarkupContent {
+        kind: if markdown {
+            MarkupKind::Markdown
+        } else {
+            MarkupKind::PlainText
+        },
+        value,
+    }
+}

@@ -1,0 +1,50 @@
+//! The language server, `synapse lsp`: LSP over stdio, for any editor.
+//!
+//! Takes the editor's unsaved texts and produces what the editor shows: diagnostics
+//! (the same codes, messages and severities as `synapse check`), hovers, definitions,
+//! completions, an outline and canonical formatting. Every answer comes from the same
+//! front end as the command line: [`crate::load::compile`] on the in-memory text, with
+//! imports resolved relative to the document through [`FsResolver`].
+//!
+//! Invariants: positions cross the protocol as UTF-16 columns and are converted in one
+//! place ([`position`]); nothing in a handler panics on user text, and a handler that
+//! panics anyway answers with an error instead of ending the session ([`server`]).
+//!
+//! One idea per module: [`document`] (text and its check), [`lookup`] (what is under
+//! the cursor), [`diagnostics`], [`hover`], [`definition`], [`completion`],
+//! [`symbols`], [`formatting`]; [`locations`] and [`stdlib_files`] turn spans into
+//! places an editor can open, including the embedded prelude.
+
+pub mod client;
+pub mod completion;
+pub mod definition;
+pub mod describe;
+pub mod diagnostics;
+pub mod document;
+pub mod formatting;
+pub mod hover;
+pub mod locations;
+pub mod lookup;
+pub mod position;
+pub mod repair;
+pub mod server;
+pub mod stdlib_files;
+pub mod symbols;
+pub mod uri;
+
+use lsp_server::Connection;
+
+use crate::load::FsResolver;
+pub use server::Ended;
+
+/// Serves one session on stdin/stdout until the client says `exit` or goes away.
+pub fn run_stdio(resolver: FsResolver) -> Result<Ended, String> {
+    let (connection, io_threads) = Connection::stdio();
+    let ended = server::serve(&connection, resolver);
+    // The writer thread ends when the last sender is gone: drop the connection first.
+    drop(connection);
+    io_threads
+        .join()
+        .map_err(|e| format!("the connection failed: {e}"))?;
+    ended
+}

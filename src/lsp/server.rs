@@ -1,0 +1,367 @@
+//! The server loop: LSP messages in, answers and diagnostics out, over one connection.
+//!
+//! Single-threaded and synchronous: a `.syn` program checks in well under a millisecond
+//! per hundred lines, so every change is checked at once and every request answered
+//! from the latest check. Each handler runs under `catch_unwind`: a bug in a handler
+//! answers that one request with an error (or drops that one notification) instead of
+//! taking the editor's server down. After `shutdown` every request is refused; `exit`
+//! ends the loop, successfully only if `shutdown` came first, as the protocol asks.
+
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
+use lsp_types::notification::{
+    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
+    PublishDiagnostics,
+};
+use lsp_types::request::{
+    Completion, DocumentSymbolRequest, Formatting, GotoDefinition, HoverRequest, Request as _,
+};
+use lsp_types::{
+    CompletionOptions, CompletionResponse, DocumentFormattingParams, DocumentSymbolParams,
+    GotoDefinitionParams, GotoDefinitionResponse, HoverParams, InitializeParams, OneOf,
+    PublishDiagnosticsParams, ServerCapabilities, ServerInfo, TextDocumentPositionParams,
+    TextDocumentSyncCapability, TextDocumentSyncKind, Uri,
+};
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use super::client::ClientSupport;
+use super::document::Document;
+use super::position::TextLines;
+use super::stdlib_files::StdlibFiles;
+use super::{completion, definition, diagnostics, formatting, hover, locations, symbols};
+use crate::load::FsResolver;
+
+/// How the session ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    /// `shutdown` then `exit`: the orderly way.
+    Orderly,
+    /// `exit` without `shutdown`, or the client went away.
+    Abruptly,
+}
+
+pub fn capabilities() -> ServerCapabilities {
+    ServerCapabilities {
+        text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
+        hover_provider: Some(lsp_types::HoverProviderCapability::Simple(true)),
+        definition_provider: Some(OneOf::Left(true)),
+        completion_provider: Some(CompletionOptions {
+            trigger_characters: Some(vec!["?".to_string()]),
+            ..CompletionOptions::default()
+        }),
+        document_symbol_provider: Some(OneOf::Left(true)),
+        document_formatting_provider: Some(OneOf::Left(true)),
+        ..ServerCapabilities::default()
+    }
+}
+
+/// Runs the initialisation handshake and then the session on `connection`.
+pub fn serve(connection: &Connection, resolver: FsResolver) -> Result<Ended, String> {
+    let (id, params) = connection
+        .initialize_start()
+        .map_err(|e| format!("the client did not initialise the session: {e}"))?;
+    // A client sending capabilities we cannot read still gets a working server, with
+    // the plainest choices.
+    let client = serde_json::from_value::<InitializeParams>(params)
+        .map(|p| ClientSupport::from_capabilities(&p.capabilities))
+        .unwrap_or_default();
+    let result = serde_json::json!({
+        "capabilities": capabilities(),
+        "serverInfo": ServerInfo {
+            name: "synapse".to_string(),
+            version: Some(env!("CARGO_PKG_VERSION").to_string()),
+        },
+    });
+    connection
+        .initialize_finish(id, result)
+        .map_err(|e| format!("the session could not be initialised: {e}"))?;
+    let mut server = Server {
+        connection,
+        resolver,
+        client,
+        documents: HashMap::new(),
+        stdlib: StdlibFiles::default(),
+        shutting_down: false,
+    };
+    server.run()
+}
+
+struct Server<'c> {
+    connection: &'c Connection,
+    resolver: FsResolver,
+    client: ClientSupport,
+    /// Open documents by URI text (a `Uri` hashes by its text anyway).
+    documents: HashMap<String, Document>,
+    stdlib: StdlibFiles,
+    shutting_down: bool,
+}
+
+/// A handler's failure, answered to the client as a response error.
+struct Failure {
+    code: ErrorCode,
+    message: String,
+}
+
+impl Server<'_> {
+    fn run(&mut self) -> Result<Ended, String> {
+        while let Ok(message) = self.connection.receiver.recv() {
+            match message {
+                Message::Request(request) => self.request(request)?,
+                Message::Notification(n) if n.method == "exit" => {
+                    return Ok(if self.shutting_down {
+                        Ended::Orderly
+                    } else {
+                        Ended::Abruptly
+                    });
+                }
+                Message::Notification(n) => self.notification(n)?,
+                // The server sends no requests, so expects no responses.
+                Message::Response(_) => {}
+            }
+        }
+        Ok(Ended::Abruptly)
+    }
+
+    fn send(&self, message: impl Into<Message>) -> Result<(), String> {
+        self.connection
+            .sender
+            .send(message.into())
+            .map_err(|_| "the connection to the client closed".to_string())
+    }
+
+    fn request(&mut self, request: Request) -> Result<(), String> {
+        let id = request.id.clone();
+        if self.shutting_down {
+            return self.send(Response::new_err(
+                id,
+                ErrorCode::InvalidRequest as i32,
+                "the server is shutting down".to_string(),
+            ));
+        }
+        if request.method == "shutdown" {
+            self.shutting_down = true;
+            return self.send(Response::new_ok(id, ()));
+        }
+        let method = request.method.clone();
+        let answer = catch_unwind(AssertUnwindSafe(|| self.answer(request))).unwrap_or_else(|_| {
+            Err(Failure {
+                code: ErrorCode::InternalError,
+                message: format!("the synapse language server failed on `{method}`"),
+            })
+        });
+        self.send(respond(id, answer))
+    }
+
+    fn answer(&mut self, request: Request) -> Result<Value, Failure> {
+        let Request { method, params, .. } = request;
+        match method.as_str() {
+            HoverRequest::METHOD => {
+                let p: HoverParams = parse(params)?;
+                let Some((doc, offset)) =
+                    located(&self.documents, &p.text_document_position_params)
+                else {
+                    return Ok(Value::Null);
+                };
+                let markdown = self.client.hover_markdown;
+                let answer = doc
+                    .context()
+                    .and_then(|c| hover::hover(c, &doc.text, offset, markdown));
+                to_value(answer)
+            }
+            GotoDefinition::METHOD => {
+                let p: GotoDefinitionParams = parse(params)?;
+                let Some((doc, offset)) =
+                    located(&self.documents, &p.text_document_position_params)
+                else {
+                    return Ok(Value::Null);
+                };
+                let answer = doc.context().and_then(|compiled| {
+                    let (file, span) = definition::definition(compiled, offset)?;
+                    locations::location(compiled, &doc.uri, file, &span, &mut self.stdlib)
+                });
+                to_value(answer.map(GotoDefinitionResponse::Scalar))
+            }
+            Completion::METHOD => {
+                let p: lsp_types::CompletionParams = parse(params)?;
+                let Some((doc, offset)) = located(&self.documents, &p.text_document_position)
+                else {
+                    return Ok(Value::Null);
+                };
+                let items = completion::complete(
+                    doc.context(),
+                    &doc.text,
+                    offset,
+                    self.client.completion_markdown,
+                );
+                to_value(CompletionResponse::Array(items))
+            }
+            DocumentSymbolRequest::METHOD => {
+                let p: DocumentSymbolParams = parse(params)?;
+                let Some(doc) = self.documents.get(p.text_document.uri.as_str()) else {
+                    return Ok(Value::Null);
+                };
+                // The outline needs only the syntax tree; parse afresh if the last check
+                // did not finish.
+                let reparsed;
+                let module = match doc.context().and_then(|c| c.root_parsed()) {
+                    Some(parsed) => &parsed.module,
+                    None => {
+                        reparsed = crate::syntax::parse_file(0, &doc.text);
+                        &reparsed.module
+                    }
+                };
+                let hierarchical = self.client.hierarchical_symbols;
+                to_value(symbols::symbols(module, &doc.text, &doc.uri, hierarchical))
+            }
+            Formatting::METHOD => {
+                let p: DocumentFormattingParams = parse(params)?;
+                let Some(doc) = self.documents.get(p.text_document.uri.as_str()) else {
+                    return Ok(Value::Null);
+                };
+                to_value(formatting::format_document(&doc.text))
+            }
+            _ => Err(Failure {
+                code: ErrorCode::MethodNotFound,
+                message: format!("`{method}` is not supported by the synapse language server"),
+            }),
+        }
+    }
+
+    fn notification(&mut self, n: Notification) -> Result<(), String> {
+        let method = n.method.clone();
+        let handled = catch_unwind(AssertUnwindSafe(|| self.handle_notification(n)));
+        match handled {
+            Ok(result) => result,
+            Err(_) => {
+                eprintln!(
+                    "synapse lsp: the handler of `{method}` failed; the notification was dropped"
+                );
+                Ok(())
+            }
+        }
+    }
+
+    fn handle_notification(&mut self, n: Notification) -> Result<(), String> {
+        match n.method.as_str() {
+            DidOpenTextDocument::METHOD => {
+                let Ok(p) =
+                    serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(n.params)
+                else {
+                    return Ok(());
+                };
+                let doc = p.text_document;
+                let uri = doc.uri.clone();
+                self.documents.insert(
+                    uri.as_str().to_string(),
+                    Document::new(doc.uri, doc.version, doc.text),
+                );
+                self.check_and_publish(&uri)
+            }
+            DidChangeTextDocument::METHOD => {
+                let Ok(p) =
+                    serde_json::from_value::<lsp_types::DidChangeTextDocumentParams>(n.params)
+                else {
+                    return Ok(());
+                };
+                let uri = p.text_document.uri;
+                let Some(doc) = self.documents.get_mut(uri.as_str()) else {
+                    return Ok(());
+                };
+                doc.apply(p.text_document.version, p.content_changes);
+                self.check_and_publish(&uri)
+            }
+            DidCloseTextDocument::METHOD => {
+                let Ok(p) =
+                    serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(n.params)
+                else {
+                    return Ok(());
+                };
+                let uri = p.text_document.uri;
+                self.documents.remove(uri.as_str());
+                // A closed document's problems leave the editor's problem list.
+                self.publish(uri, Vec::new(), None)
+            }
+            // `initialized`, `$/cancelRequest` (every request is answered at once),
+            // `$/setTrace`, configuration changes…: nothing to do.
+            _ => Ok(()),
+        }
+    }
+
+    /// Checks a document's current text and publishes its diagnostics.
+    fn check_and_publish(&mut self, uri: &Uri) -> Result<(), String> {
+        let Some(doc) = self.documents.get_mut(uri.as_str()) else {
+            return Ok(());
+        };
+        let resolver = &self.resolver;
+        if catch_unwind(AssertUnwindSafe(|| doc.check(resolver))).is_err() {
+            eprintln!("synapse lsp: checking {} failed unexpectedly", uri.as_str());
+            doc.analysis = None;
+            doc.repaired = None;
+        }
+        let published = match doc.compiled() {
+            Some(compiled) => diagnostics::for_document(
+                compiled,
+                &doc.uri,
+                self.client.related_information,
+                &mut self.stdlib,
+            ),
+            None => Vec::new(),
+        };
+        let version = Some(doc.version);
+        self.publish(uri.clone(), published, version)
+    }
+
+    fn publish(
+        &self,
+        uri: Uri,
+        diagnostics: Vec<lsp_types::Diagnostic>,
+        version: Option<i32>,
+    ) -> Result<(), String> {
+        let params = PublishDiagnosticsParams {
+            uri,
+            diagnostics,
+            version,
+        };
+        self.send(Notification::new(
+            PublishDiagnostics::METHOD.to_string(),
+            params,
+        ))
+    }
+}
+
+/// The open document a position refers to, and the position as a byte offset.
+fn located<'d>(
+    documents: &'d HashMap<String, Document>,
+    at: &TextDocumentPositionParams,
+) -> Option<(&'d Document, usize)> {
+    let doc = documents.get(at.text_document.uri.as_str())?;
+    let offset = TextLines::new(&doc.text).offset(at.position);
+    Some((doc, offset))
+}
+
+fn parse<T: DeserializeOwned>(params: Value) -> Result<T, Failure> {
+    serde_json::from_value(params).map_err(|e| Failure {
+        code: ErrorCode::InvalidParams,
+        message: format!("invalid parameters: {e}"),
+    })
+}
+
+fn to_value(answer: impl serde::Serialize) -> Result<Value, Failure> {
+    serde_json::to_value(answer).map_err(|e| Failure {
+        code: ErrorCode::InternalError,
+        message: format!("the answer could not be encoded: {e}"),
+    })
+}
+
+fn respond(id: RequestId, answer: Result<Value, Failure>) -> Response {
+    match answer {
+        Ok(value) => Response {
+            id,
+            response_result: Ok(value),
+        },
+        Err(f) => Response::new_err(id, f.code as i32, f.message),
+    }
+}
