@@ -61,7 +61,7 @@ pub fn complete(
         out: Vec::new(),
     };
     if let Some(compiled) = compiled {
-        holes(compiled, &mut items);
+        holes(compiled, start, &mut items);
         if !after_question_mark {
             names(compiled, offset, &mut items);
         }
@@ -148,11 +148,17 @@ impl Items {
     }
 }
 
-fn holes(compiled: &Compiled, items: &mut Items) {
+/// The named holes used in the document, except one whose only use is the partial
+/// word being completed (it is not a hole yet, just what was typed so far).
+fn holes(compiled: &Compiled, word_start: usize, items: &mut Items) {
     let program = &compiled.checked.program;
     let root = compiled.root();
     for hole in &program.holes.holes {
-        if hole.anonymous || !hole.uses.iter().any(|(f, _)| *f == root) {
+        let elsewhere = hole
+            .uses
+            .iter()
+            .any(|(f, span)| *f == root && span.start != word_start);
+        if hole.anonymous || !elsewhere {
             continue;
         }
         let detail = format!(

@@ -1,0 +1,121 @@
+"""Drives the real `synapse lsp` binary through pytest-lsp's client.
+
+The binary is `$SYNAPSE_BIN` when set; otherwise it is built with `cargo build` and
+taken from the crate's target directory. Every test gets a fresh server process.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import subprocess
+import urllib.parse
+
+import pytest
+import pytest_lsp
+from lsprotocol import types
+from pytest_lsp import ClientServerConfig, LanguageClient, client_capabilities
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = REPO / "examples"
+PRELUDE_SOURCE = REPO / "stdlib" / "prelude.syn"
+
+
+def synapse_bin() -> str:
+    configured = os.environ.get("SYNAPSE_BIN")
+    if configured:
+        return configured
+    subprocess.run(
+        ["cargo", "build", "--quiet", "--bin", "synapse"], cwd=REPO, check=True
+    )
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    if not target.is_absolute():
+        target = REPO / target
+    return str(target / "debug" / "synapse")
+
+
+SYNAPSE = synapse_bin()
+SERVER = ClientServerConfig(server_command=[SYNAPSE, "lsp"])
+
+
+@pytest_lsp.fixture(config=SERVER)
+async def client(lsp_client: LanguageClient):
+    """A session as VS Code would open it (markdown, nested symbols, related info)."""
+    params = types.InitializeParams(capabilities=client_capabilities("visual-studio-code"))
+    await lsp_client.initialize_session(params)
+    yield
+    await lsp_client.shutdown_session()
+
+
+@pytest_lsp.fixture(config=SERVER)
+async def bare_client(lsp_client: LanguageClient):
+    """A client that declares no capabilities at all: plain text, flat symbols."""
+    await lsp_client.initialize_session(
+        types.InitializeParams(capabilities=types.ClientCapabilities())
+    )
+    yield
+    await lsp_client.shutdown_session()
+
+
+async def open_document(
+    client: LanguageClient, path: pathlib.Path, text: str
+) -> list[types.Diagnostic]:
+    """Opens `text` as the (unsaved) content of `path`; returns its diagnostics."""
+    uri = path.as_uri()
+    waiting = client.wait_for_notification("textDocument/publishDiagnostics")
+    client.text_document_did_open(
+        types.DidOpenTextDocumentParams(
+            text_document=types.TextDocumentItem(
+                uri=uri, language_id="synapse", version=1, text=text
+            )
+        )
+    )
+    params = await waiting
+    assert params.uri == uri
+    return list(params.diagnostics)
+
+
+async def change_document(
+    client: LanguageClient, path: pathlib.Path, version: int, text: str
+) -> list[types.Diagnostic]:
+    """Replaces the whole text of an open document; returns its new diagnostics."""
+    uri = path.as_uri()
+    waiting = client.wait_for_notification("textDocument/publishDiagnostics")
+    client.text_document_did_change(
+        types.DidChangeTextDocumentParams(
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
+            content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
+        )
+    )
+    params = await waiting
+    assert params.uri == uri
+    assert params.version == version
+    return list(params.diagnostics)
+
+
+def position_of(text: str, needle: str, nth: int = 0, delta: int = 0) -> types.Position:
+    """The LSP position (UTF-16 columns) of the nth occurrence of `needle`, plus delta."""
+    at = -1
+    for _ in range(nth + 1):
+        at = text.index(needle, at + 1)
+    at += delta
+    line = text.count("\n", 0, at)
+    line_start = text.rfind("\n", 0, at) + 1
+    column = len(text[line_start:at].encode("utf-16-le")) // 2
+    return types.Position(line=line, character=column)
+
+
+def path_of(uri: str) -> pathlib.Path:
+    """The path a `file:` URI names."""
+    parsed = urllib.parse.urlparse(uri)
+    assert parsed.scheme == "file", uri
+    return pathlib.Path(urllib.parse.unquote(parsed.path))
+
+
+def codes(diagnostics: list[types.Diagnostic]) -> list[str]:
+    return [str(d.code) for d in diagnostics]
+
+
+@pytest.fixture
+def parking() -> str:
+    return (EXAMPLES / "parking.syn").read_text()
