@@ -6,6 +6,7 @@ taken from the crate's target directory. Every test gets a fresh server process.
 
 from __future__ import annotations
 
+import asyncio
 import os
 import pathlib
 import subprocess
@@ -35,6 +36,8 @@ def synapse_bin() -> str:
 
 
 SYNAPSE = synapse_bin()
+# A server that stops answering fails the test instead of hanging it.
+TIMEOUT = 10
 SERVER = ClientServerConfig(server_command=[SYNAPSE, "lsp"])
 
 
@@ -57,12 +60,18 @@ async def bare_client(lsp_client: LanguageClient):
     await lsp_client.shutdown_session()
 
 
+def diagnostics_published(client: LanguageClient):
+    """The next diagnostics notification, waited for from now (registered at once, so
+    a notification that arrives before anyone awaits it is not missed)."""
+    return client.protocol.wait_for_notification_async("textDocument/publishDiagnostics")
+
+
 async def open_document(
     client: LanguageClient, path: pathlib.Path, text: str
 ) -> list[types.Diagnostic]:
     """Opens `text` as the (unsaved) content of `path`; returns its diagnostics."""
     uri = path.as_uri()
-    waiting = client.wait_for_notification("textDocument/publishDiagnostics")
+    waiting = diagnostics_published(client)
     client.text_document_did_open(
         types.DidOpenTextDocumentParams(
             text_document=types.TextDocumentItem(
@@ -70,7 +79,7 @@ async def open_document(
             )
         )
     )
-    params = await waiting
+    params = await asyncio.wait_for(waiting, TIMEOUT)
     assert params.uri == uri
     return list(params.diagnostics)
 
@@ -80,14 +89,14 @@ async def change_document(
 ) -> list[types.Diagnostic]:
     """Replaces the whole text of an open document; returns its new diagnostics."""
     uri = path.as_uri()
-    waiting = client.wait_for_notification("textDocument/publishDiagnostics")
+    waiting = diagnostics_published(client)
     client.text_document_did_change(
         types.DidChangeTextDocumentParams(
             text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
             content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
         )
     )
-    params = await waiting
+    params = await asyncio.wait_for(waiting, TIMEOUT)
     assert params.uri == uri
     assert params.version == version
     return list(params.diagnostics)

@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import subprocess
 
 import pytest
-from conftest import SYNAPSE, change_document, codes, open_document, path_of
+from conftest import (
+    SYNAPSE,
+    TIMEOUT,
+    change_document,
+    codes,
+    diagnostics_published,
+    open_document,
+    path_of,
+)
 from lsprotocol import types
 
 pytestmark = pytest.mark.asyncio
@@ -106,7 +115,10 @@ async def test_imports_resolve_beside_the_document(client, tmp_path):
         "/// Near the kerb.\nconcept near_kerb(d: meters) -> bool = distance_to(sidewalk) < d\n"
         "domain { terrains sidewalk }\n"
     )
-    text = 'import "lib.syn"\npreference p -> {a, b} {\n    a when near_kerb(?k)\n    b otherwise\n}\n'
+    text = (
+        'import "lib.syn"\n'
+        "preference p -> {a, b} {\n    a when near_kerb(?k)\n    b otherwise\n}\n"
+    )
     diagnostics = await open_document(client, tmp_path / "main.syn", text)
     assert diagnostics == []
     missing = await open_document(
@@ -126,11 +138,11 @@ async def test_problems_of_imported_files_stay_with_them(client, tmp_path):
 async def test_closing_a_document_clears_its_diagnostics(client, tmp_path):
     path = tmp_path / "c.syn"
     assert codes(await open_document(client, path, "concept c = nope\n")) == ["E0201"]
-    waiting = client.wait_for_notification("textDocument/publishDiagnostics")
+    waiting = diagnostics_published(client)
     client.text_document_did_close(
         types.DidCloseTextDocumentParams(
             text_document=types.TextDocumentIdentifier(uri=path.as_uri())
         )
     )
-    params = await waiting
+    params = await asyncio.wait_for(waiting, TIMEOUT)
     assert params.uri == path.as_uri() and params.diagnostics == []
