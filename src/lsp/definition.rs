@@ -96,3 +96,46 @@ fn class_entry(compiled: &Compiled, class: &str) -> Option<(FileId, Span)> {
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::compile_str;
+
+    fn defined_text(text: &str, at: &str, delta: usize) -> Option<(bool, String)> {
+        let compiled = compile_str("t.syn", text);
+        let offset = text.find(at).unwrap() + delta;
+        let (file, span) = definition(&compiled, offset)?;
+        let source = compiled.sources.text(file);
+        Some((file == compiled.root(), source[span].to_string()))
+    }
+
+    #[test]
+    fn goes_to_names_in_this_file_and_in_the_prelude() {
+        let text = "domain { objects car }\n\
+            concept near(d: meters) -> bool = distance_to(car) < d\n\
+            preference p -> {a, b} {\n    a when near(?d) and is_on(road) and ?d > 1\n    b otherwise\n}\n";
+        assert_eq!(
+            defined_text(text, "near(?d", 1),
+            Some((true, "near".into()))
+        );
+        assert_eq!(defined_text(text, "car) <", 0), Some((true, "car".into())));
+        assert_eq!(defined_text(text, "d\npref", 0), Some((true, "d".into())));
+        // The hole's first use, from its second.
+        let first = defined_text(text, "?d > 1", 0);
+        assert_eq!(first, Some((true, "?d".into())));
+        assert_eq!(
+            defined_text(text, "is_on", 0),
+            Some((false, "is_on".into()))
+        );
+        assert_eq!(
+            defined_text(text, "distance_to", 3),
+            Some((false, "distance_to".into()))
+        );
+        assert_eq!(
+            defined_text(text, "b otherwise", 0),
+            Some((true, "b".into()))
+        );
+        assert_eq!(defined_text(text, "1\n", 0), None);
+    }
+}

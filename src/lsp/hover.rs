@@ -116,3 +116,46 @@ fn render(code: &str, prose: &[String], markdown: bool) -> MarkupContent {
         value,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::compile_str;
+
+    const TEXT: &str = "domain { objects car }\n\
+        /// Close to a car.\n\
+        concept near(d: meters) -> bool = distance_to(car) < d\n\
+        preference p -> {a, b} {\n    a when near(?d) and slope < 10\n    b otherwise\n}\n";
+
+    fn hover_text(at: &str, delta: usize) -> Option<String> {
+        let compiled = compile_str("t.syn", TEXT);
+        assert!(!compiled.has_errors(), "{:?}", compiled.diagnostics);
+        let offset = TEXT.find(at).unwrap() + delta;
+        hover(&compiled, TEXT, offset, false).map(|h| match h.contents {
+            HoverContents::Markup(m) => m.value,
+            other => panic!("not markup: {other:?}"),
+        })
+    }
+
+    #[test]
+    fn names_at_their_definition_and_at_their_use() {
+        let at_definition = hover_text("near(d", 0).unwrap();
+        assert!(at_definition.starts_with("concept near(d: meters) -> bool\n\nClose to a car."));
+        assert_eq!(hover_text("near(?d", 2), Some(at_definition));
+        assert!(hover_text("< d\n", 2).unwrap().starts_with("d: meters"));
+        assert!(hover_text("car) <", 0).unwrap().starts_with("car: object"));
+        assert!(hover_text("p ->", 0)
+            .unwrap()
+            .starts_with("preference p -> {a, b}"));
+    }
+
+    #[test]
+    fn holes_and_plain_expressions() {
+        let hole = hover_text("?d)", 1).unwrap();
+        assert!(hole.starts_with("?d: meters"), "{hole}");
+        assert!(hole.contains("not learned yet"));
+        assert_eq!(hover_text("< 10", 0).as_deref(), Some("bool"));
+        assert_eq!(hover_text("10", 1).as_deref(), Some("degrees"));
+        assert_eq!(hover_text("    a when", 0), None);
+    }
+}
