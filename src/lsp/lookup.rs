@@ -8,7 +8,7 @@
 //! walking the checked rules and concept bodies of the document. A position at the end
 //! of a name still counts as on it, which is where the cursor is after typing it.
 
-use crate::check::program::{ConceptId, Program, TExpr};
+use crate::check::program::{BuiltinId, ConceptId, Program, TExpr};
 use crate::check::types::Type;
 use crate::holes::HoleId;
 use crate::load::Compiled;
@@ -19,7 +19,7 @@ use crate::syntax::ast::{self, ClassKind, Expr, ExprKind, Ident, Item, Span};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Target<'p> {
     Concept(ConceptId),
-    Builtin(usize),
+    Builtin(BuiltinId),
     Hole(HoleId),
     Class(String, ClassKind),
     /// A label of the preference with this index.

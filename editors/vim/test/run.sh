@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Tests the Vim support with Neovim 0.7+: filetype detection, the ftplugin, syntax
-# groups at chosen places and indentation (check.vim), and attaching a language
+# groups at chosen places and indentation (check.vim), attaching a language
 # server to .syn buffers as README.md describes (check_lsp.lua, with a stand-in
-# server in Python). Prints each failure and a closing "N passed, N failed" line;
+# server in Python), and the real `synapse lsp` through Neovim's client
+# (check_real_lsp.lua: $SYNAPSE_BIN, else the repository's target/debug/synapse;
+# skipped with a message when neither exists). Prints each failure and a closing "N passed, N failed" line;
 # exits non-zero on any mismatch.
 set -uo pipefail
 
@@ -19,6 +21,15 @@ if ! command -v python3 >/dev/null 2>&1; then
     exit 1
 fi
 
+scripts=(check.vim check_lsp.lua)
+repo="$(cd "$vim_dir/../.." && pwd)"
+export SYNAPSE_BIN="${SYNAPSE_BIN:-$repo/target/debug/synapse}"
+if [ -x "$SYNAPSE_BIN" ]; then
+    scripts+=(check_real_lsp.lua)
+else
+    echo "skipping check_real_lsp.lua: no synapse binary at $SYNAPSE_BIN (cargo build, or set SYNAPSE_BIN)"
+fi
+
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 
@@ -27,7 +38,7 @@ total_failed=0
 # -u NONE -i NONE -n: no user config, shada or swap file can change the result; the
 # runtime path puts editors/vim first so its ftdetect/ftplugin/syntax/indent/lua files
 # are the ones used.
-for script in check.vim check_lsp.lua; do
+for script in "${scripts[@]}"; do
     : >"$log"
     status=0
     SYNAPSE_VIM_TEST_LOG="$log" timeout 60 "$nvim" --headless -u NONE -i NONE -n \
