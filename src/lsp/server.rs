@@ -146,12 +146,7 @@ impl Server<'_> {
             return self.send(Response::new_ok(id, ()));
         }
         let method = request.method.clone();
-        let answer = catch_unwind(AssertUnwindSafe(|| self.answer(request))).unwrap_or_else(|_| {
-            Err(Failure {
-                code: ErrorCode::InternalError,
-                message: format!("the synapse language server failed on `{method}`"),
-            })
-        });
+        let answer = guarded(&method, || self.answer(request));
         self.send(respond(id, answer))
     }
 
@@ -332,6 +327,21 @@ impl Server<'_> {
     }
 }
 
+/// Runs a handler; a panic in it (a bug of ours) becomes an internal error answer.
+fn guarded<T>(method: &str, handler: impl FnOnce() -> Result<T, Failure>) -> Result<T, Failure> {
+    catch_unwind(AssertUnwindSafe(handler)).unwrap_or_else(|payload| {
+        let reason = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown cause".to_string());
+        Err(Failure {
+            code: ErrorCode::InternalError,
+            message: format!("the synapse language server failed on `{method}`: {reason}"),
+        })
+    })
+}
+
 /// The open document a position refers to, and the position as a byte offset.
 fn located<'d>(
     documents: &'d HashMap<String, Document>,
@@ -363,5 +373,23 @@ fn respond(id: RequestId, answer: Result<Value, Failure>) -> Response {
             response_result: Ok(value),
         },
         Err(f) => Response::new_err(id, f.code as i32, f.message),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_handler_becomes_an_error_answer() {
+        let answer: Result<(), Failure> = guarded("textDocument/hover", || panic!("a bug"));
+        let failure = answer.err().unwrap();
+        assert_eq!(failure.code as i32, ErrorCode::InternalError as i32);
+        assert!(
+            failure.message.ends_with("`textDocument/hover`: a bug"),
+            "{}",
+            failure.message
+        );
+        assert!(guarded("x", || Ok(1)).is_ok());
     }
 }

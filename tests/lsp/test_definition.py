@@ -75,3 +75,14 @@ async def test_local_definitions_in_an_unsaved_document(client, tmp_path):
     label = await definition(client, path, position_of(text, "b otherwise"))
     assert label.range.start == position_of(text, "b}")
     assert await definition(client, path, position_of(text, "2)")) is None
+
+
+async def test_a_concept_of_an_imported_file_goes_to_that_file(client, tmp_path):
+    lib = tmp_path / "lib.syn"
+    lib.write_text("concept anywhere = true\n")
+    text = 'import "lib.syn"\nconcept here = anywhere\n'
+    path = tmp_path / "main.syn"
+    assert await open_document(client, path, text) == []
+    location = await definition(client, path, position_of(text, "anywhere\n"))
+    assert path_of(location.uri).resolve() == lib.resolve()
+    assert text_at(location) == "anywhere"
