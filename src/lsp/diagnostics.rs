@@ -7,7 +7,7 @@
 //! client supports it; otherwise they are appended to the message too). Only
 //! diagnostics whose primary label is in the document are published for it: problems
 //! inside the prelude or another imported file belong to that file. A diagnostic
-//! without a location (none of the checker's have one today) is shown at the start.
+//! without a location is about the program as a whole: it is shown at the start.
 
 use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, DiagnosticTag, NumberOrString, Position,

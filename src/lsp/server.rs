@@ -1,8 +1,8 @@
 //! The server loop: LSP messages in, answers and diagnostics out, over one connection.
 //!
-//! Single-threaded and synchronous: a `.syn` program checks in well under a millisecond
-//! per hundred lines, so every change is checked at once and every request answered
-//! from the latest check. Each handler runs under `catch_unwind`: a bug in a handler
+//! Single-threaded and synchronous: checking `examples/parking.syn` with its libraries
+//! and publishing the result takes well under a millisecond even in a debug build, so
+//! every change is checked at once and every request answered from the latest check. Each handler runs under `catch_unwind`: a bug in a handler
 //! answers that one request with an error (or drops that one notification) instead of
 //! taking the editor's server down. After `shutdown` every request is refused; `exit`
 //! ends the loop, successfully only if `shutdown` came first, as the protocol asks.
