@@ -5,14 +5,15 @@ from __future__ import annotations
 import asyncio
 
 import pytest
-from conftest import SERVER
+from conftest import SERVER, SYNAPSE
+from pytest_lsp import ClientServerConfig
 from lsprotocol import types
 
 pytestmark = pytest.mark.asyncio
 
 
-async def started():
-    client = await SERVER.start()
+async def started(config: ClientServerConfig = SERVER):
+    client = await config.start()
     params = types.InitializeParams(capabilities=types.ClientCapabilities())
     await client.initialize_session(params)
     return client
@@ -41,3 +42,12 @@ async def test_exit_without_shutdown_is_an_error_exit():
     code = await asyncio.wait_for(client._server.wait(), timeout=10)
     await client.stop()
     assert code == 1
+
+
+async def test_the_stdio_flag_vscode_passes_is_accepted():
+    # vscode-languageclient's stdio transport appends `--stdio` to the command.
+    client = await started(ClientServerConfig(server_command=[SYNAPSE, "lsp", "--stdio"]))
+    await client.shutdown_session()
+    code = await asyncio.wait_for(client._server.wait(), timeout=10)
+    await client.stop()
+    assert code == 0
