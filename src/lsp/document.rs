@@ -1,8 +1,9 @@
 //! One open document: its unsaved text and the result of checking that text.
 //!
 //! The text in the editor, not the file on disk, is what gets checked; imports resolve
-//! relative to the document's own directory through [`FsResolver`], exactly as
-//! `synapse check` would resolve them if the file were saved. A document named like the
+//! relative to the document's own directory through [`crate::load::FsResolver`],
+//! exactly as `synapse check` would resolve them if the file were saved (and, through
+//! [`super::overlay`], to the unsaved text of other open documents). A document named like the
 //! prelude (or the materialised prelude itself) is checked as the prelude, so it does
 //! not import a second copy of itself.
 
@@ -14,7 +15,7 @@ use super::position::TextLines;
 use super::repair;
 use super::stdlib_files;
 use super::uri;
-use crate::load::{compile, Compiled, FsResolver, ModuleText};
+use crate::load::{compile, Compiled, ModuleText, Resolver};
 use crate::stdlib;
 
 pub struct Document {
@@ -76,7 +77,7 @@ impl Document {
 
     /// Checks the current text with its imports, and its repaired form if it leaves
     /// brackets open (it stops inside a definition).
-    pub fn check(&mut self, resolver: &FsResolver) {
+    pub fn check(&mut self, resolver: &dyn Resolver) {
         self.analysis = Some(compile(self.module_text(&self.text), resolver));
         self.repaired = repair::close_brackets(&self.text)
             .map(|text| compile(self.module_text(&text), resolver));
@@ -100,7 +101,7 @@ impl Document {
     }
 
     /// The loader's identity for this module (see the module docs for the prelude).
-    fn key(&self) -> String {
+    pub fn key(&self) -> String {
         let Some(path) = &self.path else {
             return format!("memory:{}", self.uri.as_str());
         };

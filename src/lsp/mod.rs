@@ -4,7 +4,8 @@
 //! (the same codes, messages and severities as `synapse check`), hovers, definitions,
 //! completions, an outline and canonical formatting. Every answer comes from the same
 //! front end as the command line: [`crate::load::compile`] on the in-memory text, with
-//! imports resolved relative to the document through [`FsResolver`].
+//! imports resolved relative to the document through [`FsResolver`] (overlaid with the
+//! unsaved text of other open documents, [`overlay`]).
 //!
 //! Invariants: positions cross the protocol as UTF-16 columns and are converted in one
 //! place ([`position`]); nothing in a handler panics on user text, and a handler that
@@ -25,6 +26,7 @@ pub mod formatting;
 pub mod hover;
 pub mod locations;
 pub mod lookup;
+pub mod overlay;
 pub mod position;
 pub mod repair;
 pub mod server;

@@ -2,7 +2,8 @@
 //!
 //! Single-threaded and synchronous: checking `examples/parking.syn` with its libraries
 //! and publishing the result takes well under a millisecond even in a debug build, so
-//! every change is checked at once and every request answered from the latest check. Each handler runs under `catch_unwind`: a bug in a handler
+//! every change is checked at once (with every other open document, since any of them
+//! may import the changed one) and every request answered from the latest check. Each handler runs under `catch_unwind`: a bug in a handler
 //! answers that one request with an error (or drops that one notification) instead of
 //! taking the editor's server down. After `shutdown` every request is refused; `exit`
 //! ends the loop, successfully only if `shutdown` came first, as the protocol asks.
@@ -29,6 +30,7 @@ use serde_json::Value;
 
 use super::client::ClientSupport;
 use super::document::Document;
+use super::overlay::Overlay;
 use super::position::TextLines;
 use super::stdlib_files::StdlibFiles;
 use super::{completion, definition, diagnostics, formatting, hover, locations, symbols};
@@ -253,7 +255,7 @@ impl Server<'_> {
                     uri.as_str().to_string(),
                     Document::new(doc.uri, doc.version, doc.text),
                 );
-                self.check_and_publish(&uri)
+                self.recheck(&uri)
             }
             DidChangeTextDocument::METHOD => {
                 let Ok(p) =
@@ -266,7 +268,7 @@ impl Server<'_> {
                     return Ok(());
                 };
                 doc.apply(p.text_document.version, p.content_changes);
-                self.check_and_publish(&uri)
+                self.recheck(&uri)
             }
             DidCloseTextDocument::METHOD => {
                 let Ok(p) =
@@ -276,8 +278,10 @@ impl Server<'_> {
                 };
                 let uri = p.text_document.uri;
                 self.documents.remove(uri.as_str());
-                // A closed document's problems leave the editor's problem list.
-                self.publish(uri, Vec::new(), None)
+                // A closed document's problems leave the editor's problem list, and
+                // documents importing it see the saved file again.
+                self.publish(uri.clone(), Vec::new(), None)?;
+                self.recheck(&uri)
             }
             // `initialized`, `$/cancelRequest` (every request is answered at once),
             // `$/setTrace`, configuration changes…: nothing to do.
@@ -285,14 +289,40 @@ impl Server<'_> {
         }
     }
 
-    /// Checks a document's current text and publishes its diagnostics.
-    fn check_and_publish(&mut self, uri: &Uri) -> Result<(), String> {
-        let Some(doc) = self.documents.get_mut(uri.as_str()) else {
+    /// Checks the document at `changed` and every other open document (any of them may
+    /// import it), each against the unsaved texts of all, and publishes their
+    /// diagnostics, the changed document's first.
+    fn recheck(&mut self, changed: &Uri) -> Result<(), String> {
+        let open: HashMap<String, String> = self
+            .documents
+            .values()
+            .filter(|d| d.path.is_some())
+            .map(|d| (d.key(), d.text.clone()))
+            .filter(|(key, _)| !key.starts_with("stdlib:"))
+            .collect();
+        let mut order: Vec<String> = self.documents.keys().cloned().collect();
+        order.sort_by_key(|k| k != changed.as_str());
+        for key in order {
+            self.check_and_publish(&key, &open)?;
+        }
+        Ok(())
+    }
+
+    /// Checks one document's current text and publishes its diagnostics.
+    fn check_and_publish(
+        &mut self,
+        key: &str,
+        open: &HashMap<String, String>,
+    ) -> Result<(), String> {
+        let Some(doc) = self.documents.get_mut(key) else {
             return Ok(());
         };
-        let resolver = &self.resolver;
-        if catch_unwind(AssertUnwindSafe(|| doc.check(resolver))).is_err() {
-            eprintln!("synapse lsp: checking {} failed unexpectedly", uri.as_str());
+        let resolver = Overlay {
+            files: &self.resolver,
+            open,
+        };
+        if catch_unwind(AssertUnwindSafe(|| doc.check(&resolver))).is_err() {
+            eprintln!("synapse lsp: checking {key} failed unexpectedly");
             doc.analysis = None;
             doc.repaired = None;
         }
@@ -305,8 +335,8 @@ impl Server<'_> {
             ),
             None => Vec::new(),
         };
-        let version = Some(doc.version);
-        self.publish(uri.clone(), published, version)
+        let (uri, version) = (doc.uri.clone(), Some(doc.version));
+        self.publish(uri, published, version)
     }
 
     fn publish(

@@ -41,11 +41,57 @@ TIMEOUT = 10
 SERVER = ClientServerConfig(server_command=[SYNAPSE, "lsp"])
 
 
+class DiagnosticsLog:
+    """Every diagnostics notification of a session, in order of arrival.
+
+    The server re-publishes every open document when one changes (any may import it),
+    so a test waits for the notification *about its document* rather than the next
+    one. Re-arming happens inside the notification's own callback, so none is missed
+    however many arrive together.
+    """
+
+    METHOD = "textDocument/publishDiagnostics"
+
+    def __init__(self, client: LanguageClient):
+        self.client = client
+        self.received: list[types.PublishDiagnosticsParams] = []
+        self.arrived = asyncio.Event()
+        self._arm()
+
+    def _arm(self):
+        self.client.protocol.wait_for_notification(self.METHOD, self._record)
+
+    def _record(self, params):
+        self.received.append(params)
+        self._arm()
+        self.arrived.set()
+
+    def mark(self) -> int:
+        return len(self.received)
+
+    async def wait(self, since: int, uri: str, version: int | None = None):
+        """The first notification after `since` about `uri` (at `version`, if given)."""
+
+        async def first():
+            while True:
+                for params in self.received[since:]:
+                    if params.uri == uri and (version is None or params.version == version):
+                        return params
+                self.arrived.clear()
+                await self.arrived.wait()
+
+        return await asyncio.wait_for(first(), TIMEOUT)
+
+
+async def start_session(client: LanguageClient, capabilities: types.ClientCapabilities):
+    client.diagnostics_log = DiagnosticsLog(client)
+    await client.initialize_session(types.InitializeParams(capabilities=capabilities))
+
+
 @pytest_lsp.fixture(config=SERVER)
 async def client(lsp_client: LanguageClient):
     """A session as VS Code would open it (markdown, nested symbols, related info)."""
-    params = types.InitializeParams(capabilities=client_capabilities("visual-studio-code"))
-    await lsp_client.initialize_session(params)
+    await start_session(lsp_client, client_capabilities("visual-studio-code"))
     yield
     await lsp_client.shutdown_session()
 
@@ -53,17 +99,9 @@ async def client(lsp_client: LanguageClient):
 @pytest_lsp.fixture(config=SERVER)
 async def bare_client(lsp_client: LanguageClient):
     """A client that declares no capabilities at all: plain text, flat symbols."""
-    await lsp_client.initialize_session(
-        types.InitializeParams(capabilities=types.ClientCapabilities())
-    )
+    await start_session(lsp_client, types.ClientCapabilities())
     yield
     await lsp_client.shutdown_session()
-
-
-def diagnostics_published(client: LanguageClient):
-    """The next diagnostics notification, waited for from now (registered at once, so
-    a notification that arrives before anyone awaits it is not missed)."""
-    return client.protocol.wait_for_notification_async("textDocument/publishDiagnostics")
 
 
 async def open_document(
@@ -71,7 +109,7 @@ async def open_document(
 ) -> list[types.Diagnostic]:
     """Opens `text` as the (unsaved) content of `path`; returns its diagnostics."""
     uri = path.as_uri()
-    waiting = diagnostics_published(client)
+    since = client.diagnostics_log.mark()
     client.text_document_did_open(
         types.DidOpenTextDocumentParams(
             text_document=types.TextDocumentItem(
@@ -79,8 +117,7 @@ async def open_document(
             )
         )
     )
-    params = await asyncio.wait_for(waiting, TIMEOUT)
-    assert params.uri == uri
+    params = await client.diagnostics_log.wait(since, uri, version=1)
     return list(params.diagnostics)
 
 
@@ -89,16 +126,14 @@ async def change_document(
 ) -> list[types.Diagnostic]:
     """Replaces the whole text of an open document; returns its new diagnostics."""
     uri = path.as_uri()
-    waiting = diagnostics_published(client)
+    since = client.diagnostics_log.mark()
     client.text_document_did_change(
         types.DidChangeTextDocumentParams(
             text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
             content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)],
         )
     )
-    params = await asyncio.wait_for(waiting, TIMEOUT)
-    assert params.uri == uri
-    assert params.version == version
+    params = await client.diagnostics_log.wait(since, uri, version=version)
     return list(params.diagnostics)
 
 

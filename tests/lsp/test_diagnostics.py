@@ -2,20 +2,11 @@
 
 from __future__ import annotations
 
-import asyncio
 import json
 import subprocess
 
 import pytest
-from conftest import (
-    SYNAPSE,
-    TIMEOUT,
-    change_document,
-    codes,
-    diagnostics_published,
-    open_document,
-    path_of,
-)
+from conftest import SYNAPSE, change_document, codes, open_document, path_of
 from lsprotocol import types
 
 pytestmark = pytest.mark.asyncio
@@ -138,11 +129,30 @@ async def test_problems_of_imported_files_stay_with_them(client, tmp_path):
 async def test_closing_a_document_clears_its_diagnostics(client, tmp_path):
     path = tmp_path / "c.syn"
     assert codes(await open_document(client, path, "concept c = nope\n")) == ["E0201"]
-    waiting = diagnostics_published(client)
+    since = client.diagnostics_log.mark()
     client.text_document_did_close(
         types.DidCloseTextDocumentParams(
             text_document=types.TextDocumentIdentifier(uri=path.as_uri())
         )
     )
-    params = await asyncio.wait_for(waiting, TIMEOUT)
-    assert params.uri == path.as_uri() and params.diagnostics == []
+    params = await client.diagnostics_log.wait(since, path.as_uri())
+    assert params.diagnostics == [] and params.version is None
+
+
+async def test_an_unsaved_import_is_seen_by_the_documents_importing_it(client, tmp_path):
+    lib = tmp_path / "lib.syn"
+    lib.write_text("concept saved = true\n")
+    main = tmp_path / "main.syn"
+    text = 'import "lib.syn"\nconcept here = unsaved\n'
+    assert codes(await open_document(client, main, text)) == ["E0201"]
+    # Typing the concept into the open (unsaved) library fixes the importing document.
+    since = client.diagnostics_log.mark()
+    await open_document(client, lib, "concept unsaved = true\n")
+    fixed = await client.diagnostics_log.wait(since, main.as_uri())
+    assert fixed.diagnostics == []
+    # Closing the library without saving: the file on disk counts again.
+    since = client.diagnostics_log.mark()
+    closing = types.TextDocumentIdentifier(uri=lib.as_uri())
+    client.text_document_did_close(types.DidCloseTextDocumentParams(text_document=closing))
+    again = await client.diagnostics_log.wait(since, main.as_uri())
+    assert codes(list(again.diagnostics)) == ["E0201"]
