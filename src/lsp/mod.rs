@@ -42,11 +42,13 @@ pub use server::Ended;
 /// Serves one session on stdin/stdout until the client says `exit` or goes away.
 pub fn run_stdio(resolver: FsResolver) -> Result<Ended, String> {
     let (connection, io_threads) = Connection::stdio();
-    let ended = server::serve(&connection, resolver);
+    let ended = server::serve(&connection, resolver)?;
     // The writer thread ends when the last sender is gone: drop the connection first.
+    // (On an error the threads are not joined: the reader may be blocked on a stdin the
+    // client never closes, and the process is about to end anyway.)
     drop(connection);
     io_threads
         .join()
         .map_err(|e| format!("the connection failed: {e}"))?;
-    ended
+    Ok(ended)
 }

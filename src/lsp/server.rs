@@ -77,9 +77,13 @@ pub fn serve(connection: &Connection, resolver: FsResolver) -> Result<Ended, Str
             version: Some(env!("CARGO_PKG_VERSION").to_string()),
         },
     });
+    // Answered directly rather than through `initialize_finish`, which would insist
+    // that the next message be `initialized`: a client that skips it still gets
+    // answers, and `initialized` itself is ignored like any notification we do not need.
     connection
-        .initialize_finish(id, result)
-        .map_err(|e| format!("the session could not be initialised: {e}"))?;
+        .sender
+        .send(Response::new_ok(id, result).into())
+        .map_err(|_| "the connection to the client closed".to_string())?;
     let mut server = Server {
         connection,
         resolver,
