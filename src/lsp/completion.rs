@@ -51,10 +51,11 @@ pub fn complete(
     offset: usize,
     markdown: bool,
 ) -> Vec<CompletionItem> {
+    let offset = char_floor(text, offset);
     let start = word_start(text, offset);
     let lines = TextLines::new(text);
     let range = Range::new(lines.position(start), lines.position(offset));
-    let after_question_mark = text[start..offset.min(text.len())].starts_with('?');
+    let after_question_mark = text[start..offset].starts_with('?');
     let mut items = Items {
         range,
         markdown,
@@ -86,10 +87,7 @@ pub fn complete(
 /// Where the partial word ending at `offset` starts: identifier characters, and one
 /// `?` before them.
 fn word_start(text: &str, offset: usize) -> usize {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
+    let offset = char_floor(text, offset);
     let before = &text[..offset];
     let word = before
         .char_indices()
@@ -102,6 +100,15 @@ fn word_start(text: &str, offset: usize) -> usize {
     } else {
         word
     }
+}
+
+/// `offset` clamped to the text and moved back to the start of its character.
+fn char_floor(text: &str, offset: usize) -> usize {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    offset
 }
 
 struct Items {
@@ -281,6 +288,11 @@ mod tests {
         assert_eq!(word_start("is_on(side", 10), 6);
         assert_eq!(word_start("x ", 2), 2);
         assert_eq!(word_start("é", 1), 0);
+        // Offsets inside a character or past the end do not panic.
+        assert!(complete(None, "é", 1, false)
+            .iter()
+            .any(|i| i.label == "when"));
+        assert!(!complete(None, "x", 99, false).is_empty());
     }
 
     #[test]
