@@ -29,6 +29,8 @@ pub mod lookup;
 pub mod overlay;
 pub mod position;
 pub mod repair;
+#[cfg(test)]
+mod robustness_tests;
 pub mod server;
 pub mod stdlib_files;
 pub mod symbols;
