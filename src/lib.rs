@@ -18,6 +18,7 @@ pub mod holes;
 pub mod ir;
 pub mod learn;
 pub mod load;
+pub mod lsp;
 pub mod nl;
 pub mod partial;
 pub mod render;

@@ -10,6 +10,7 @@ mod explain;
 mod fmt;
 mod import_ssr;
 mod learn;
+mod lsp;
 mod run;
 mod scenes;
 
@@ -54,6 +55,8 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
     ImportSsr(import_ssr::ImportSsrArgs),
+    /// Run the language server on stdin/stdout (for editors).
+    Lsp(lsp::LspArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -88,6 +91,7 @@ pub fn main() -> i32 {
         Command::Eval(args) => eval::run(args),
         Command::Explain(args) => explain::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
+        Command::Lsp(args) => lsp::run(args),
     }
 }
 
