@@ -21,6 +21,7 @@ pub mod nl;
 pub mod partial;
 pub mod scene;
 pub mod scenegen;
+pub mod sketch;
 pub mod solve;
 pub mod source;
 pub mod stdlib;

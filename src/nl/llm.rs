@@ -255,6 +255,8 @@ pub fn validate_answer(
     Ok(Parse {
         label,
         cnf,
+        // The answer format does not mark concessive facts.
+        context: 0,
         unknown: answer.unknown,
         unknown_predicates: answer.unknown_predicates,
     })

@@ -71,7 +71,13 @@ impl ExplanationParser for RuleParser {
                 None => None,
             },
         };
-        for clause in concessive.into_iter().chain(reasons) {
+        for clause in concessive {
+            if !parse.cnf.contains(&clause) {
+                parse.cnf.push(clause);
+            }
+        }
+        parse.context = parse.cnf.len();
+        for clause in reasons {
             if !parse.cnf.contains(&clause) {
                 parse.cnf.push(clause);
             }

@@ -112,6 +112,10 @@ pub struct Parse {
     /// Conjunction of disjunctions. Concessive facts ("even though it is on a sidewalk")
     /// come first, then the reasons in sentence order.
     pub cnf: Vec<Vec<Literal>>,
+    /// How many leading clauses of `cnf` are concessive facts ("even though it is on a
+    /// sidewalk"): the context the label holds despite, not reasons for it. The sketch
+    /// update needs the difference for negative examples; backends that cannot tell say 0.
+    pub context: usize,
     /// Words or phrases the parser could not place, in sentence order, as normalised text
     /// (lowercase, contractions expanded: "nobody" shows as "anybody" after its "no").
     pub unknown: Vec<String>,
