@@ -16,6 +16,7 @@ pub mod fsutil;
 pub mod holes;
 pub mod ir;
 pub mod learn;
+pub mod lifelong;
 pub mod load;
 pub mod nl;
 pub mod partial;

@@ -17,8 +17,9 @@ use crate::writeback::{number, write_back, NewValue};
 
 #[derive(clap::Args, Debug)]
 pub struct LearnArgs {
-    /// The sketch (or a learned program, to learn again).
-    pub program: PathBuf,
+    /// The sketch (or a learned program, to learn again). With --from-sentences: the
+    /// program to start from (its domain and concepts), optional.
+    pub program: Option<PathBuf>,
     /// Demonstrations file (TOML, see the README).
     #[arg(long, value_name = "FILE")]
     pub demos: PathBuf,
@@ -45,6 +46,10 @@ pub struct LearnArgs {
     pub recency_half_life: Option<f64>,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,
+    /// Build the sketch from the demonstrations' sentences, one demonstration at a time,
+    /// learning after each and reporting the accuracy on all of them.
+    #[arg(long)]
+    pub from_sentences: bool,
     #[command(flatten)]
     pub lib: LibraryArgs,
 }
@@ -57,7 +62,13 @@ pub enum SolverChoice {
 }
 
 pub fn run(args: LearnArgs) -> i32 {
-    let compiled = match compile_file(&args.program, &args.lib) {
+    if args.from_sentences {
+        return super::sketch::learn_from_sentences(&args);
+    }
+    let Some(program_path) = args.program.clone() else {
+        return super::usage_error("learn needs a PROGRAM (or --from-sentences)");
+    };
+    let compiled = match compile_file(&program_path, &args.lib) {
         Ok(c) => c,
         Err(LoadFailure::Io(m)) => return super::usage_error(&m),
         Err(LoadFailure::NotUtf8(f)) => {
@@ -160,7 +171,7 @@ pub fn run(args: LearnArgs) -> i32 {
         Err(d) => return fail(d),
     };
     let target = if args.write {
-        Some(args.program.clone())
+        Some(program_path.clone())
     } else {
         args.output.clone()
     };

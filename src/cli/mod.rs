@@ -10,6 +10,7 @@ mod fmt;
 mod import_ssr;
 mod learn;
 mod scenes;
+mod sketch;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -46,6 +47,8 @@ pub enum Command {
     Learn(learn::LearnArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
     Eval(eval::EvalArgs),
+    /// Merge a sentence ("safe since it is on a sidewalk") into a program's sketch.
+    Sketch(sketch::SketchArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
     ImportSsr(import_ssr::ImportSsrArgs),
 }
@@ -80,6 +83,7 @@ pub fn main() -> i32 {
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
+        Command::Sketch(args) => sketch::run(args),
     }
 }
 
