@@ -7,9 +7,10 @@
 //! the person showed), merges it into the sketch ([`crate::sketch::update_sketch`]), learns
 //! the holes from demonstrations 1..=i ([`crate::learn::learn`], which keeps earlier values
 //! that stay optimal) and writes them back, then measures the program on *all*
-//! demonstrations: the lifelong-learning curve. A demonstration without a sentence, or
-//! whose sentence names a predicate the library lacks, still counts for learning; the
-//! step records why the sketch did not change.
+//! demonstrations: the lifelong-learning curve. A demonstration without a sentence still
+//! counts for learning. A batch run cannot ask for a missing predicate's definition (the
+//! `synapse sketch` dialogue does), so the sketch takes the literals that were understood
+//! and the step names the predicates the library lacks.
 
 use std::collections::BTreeMap;
 
@@ -113,13 +114,16 @@ impl Lifelong<'_> {
         let vocab = vocabulary(program, self.library, &labels);
         let forced = demo.label().filter(|l| labels.iter().any(|x| x == l));
         let parse = self.parser.parse(sentence, &vocab, forced)?;
-        if !parse.unknown_predicates.is_empty() {
-            let change = format!(
-                "unchanged: the library lacks {}",
+        // In a batch run there is no one to ask for a missing predicate's definition: the
+        // sketch takes what was understood and the step says what was not.
+        let lacking = if parse.unknown_predicates.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (the library lacks: {})",
                 parse.unknown_predicates.join(", ")
-            );
-            return Ok((Some(parse), change));
-        }
+            )
+        };
         let preference = (!program.preferences.is_empty())
             .then_some(self.preference)
             .filter(|p| program.preference(p).is_some());
@@ -139,7 +143,7 @@ impl Lifelong<'_> {
             // demonstration still counts for learning.
             Err(d) => format!("unchanged: {}", d.message),
         };
-        Ok((Some(parse), change))
+        Ok((Some(parse), format!("{change}{lacking}")))
     }
 
     /// Learns the holes from `seen`, writes them into `text`, and counts how many of
