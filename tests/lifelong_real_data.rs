@@ -116,6 +116,10 @@ fn the_29_sentences_build_and_learn_a_program() {
         "the run differs from {} (UPDATE_GOLDEN=1 to accept)",
         golden.display()
     );
+    assert!(
+        last >= paper_right,
+        "from the sentences alone the final program should do at least as well as the paper's ({last} vs {paper_right})"
+    );
     // The final program must check on its own.
     assert!(!compile_str("final.syn", &run.program).has_errors());
 }

@@ -320,11 +320,8 @@ pub fn learn_from_sentences(args: &LearnArgs) -> i32 {
         Ok(t) => t,
         Err(e) => return super::usage_error(&format!("cannot read {}: {e}", args.demos.display())),
     };
-    let file: DemoFile = match toml::from_str(&text) {
-        Ok(f) => f,
-        // The full loader below gives the proper diagnostic.
-        Err(_) => DemoFile::default(),
-    };
+    // A malformed file gets its proper diagnostic from the full loader below.
+    let file: DemoFile = toml::from_str(&text).unwrap_or_default();
     let (start, path, compiled) = match &args.program {
         Some(p) => match load(p, &lib, args.format) {
             Ok(c) => (c.sources.text(c.root()).to_string(), p.clone(), Some(c)),

@@ -381,3 +381,65 @@ fn rename_labels(demo: &Demo) -> Demo {
         ..demo.clone()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn domain() -> DomainInfo {
+        DomainInfo {
+            objects: vec!["tree".into()],
+            terrains: vec!["grass".into()],
+        }
+    }
+
+    #[test]
+    fn names_come_from_the_phrase() {
+        assert_eq!(suggested_name("in the shade"), "is_in_the_shade");
+        assert_eq!(suggested_name("next to the curb"), "is_next_to_the_curb");
+        assert_eq!(suggested_name("is shaded"), "is_shaded");
+    }
+
+    #[test]
+    fn definitions_are_read_and_checked() {
+        let def =
+            parse_define("is_shaded = distance_to(tree) < 2 m", Some("in the shade")).unwrap();
+        assert_eq!(def.name, "is_shaded");
+        assert_eq!(
+            def.text,
+            "/// True where the location is in the shade (defined by the user).\nconcept is_shaded() -> bool = distance_to(tree) < 2 m\n"
+        );
+        check_definition(&def, &domain()).unwrap();
+        let with_params = parse_define("near(o: object) = distance_to(o) < 1 m", None).unwrap();
+        assert!(with_params.text.contains("concept near(o: object) -> bool"));
+        check_definition(&with_params, &domain()).unwrap();
+        for bad in ["no equals sign", "= x", "2x = true", "x = "] {
+            assert!(parse_define(bad, None).is_err(), "{bad}");
+        }
+        let unknown_class = parse_define("s = distance_to(palm) < 2 m", None).unwrap();
+        assert!(check_definition(&unknown_class, &domain()).is_err());
+        let not_a_concept = Definition {
+            name: "p".into(),
+            text: "preference p -> {a, b} {\n    a otherwise\n}\n".into(),
+        };
+        assert!(check_definition(&not_a_concept, &domain()).is_err());
+    }
+
+    #[test]
+    fn stored_concepts_are_found_again() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(load_library(&dir.path().join("missing"))
+            .unwrap()
+            .is_empty());
+        let def =
+            parse_define("is_shaded = distance_to(tree) < 2 m", Some("in the shade")).unwrap();
+        let path = store(dir.path(), &def, &domain()).unwrap();
+        assert_eq!(path, dir.path().join("is_shaded.syn"));
+        let sigs = load_library(dir.path()).unwrap();
+        assert_eq!(sigs.len(), 1);
+        assert_eq!(sigs[0].name, "is_shaded");
+        assert!(sigs[0].params.is_empty());
+        assert_eq!(sigs[0].import.as_deref(), Some("is_shaded"));
+        assert!(sigs[0].doc.contains("in the shade"));
+    }
+}

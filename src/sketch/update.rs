@@ -19,8 +19,8 @@
 //!   the other label is added: the context and the negated reasons (the paper's tiles rule
 //!   comes from "unsafe as even though not in front of entrance and on tiles, it is not far
 //!   from the wall");
-//! - **create**: the program has no preference: `preference NAME -> {labels}` with
-//!   `L when CNF` and the other label `otherwise`.
+//! - **create**: the program has no preference (or not the one asked for):
+//!   `preference NAME -> {labels}` with `L when CNF` and the other label `otherwise`.
 //!
 //! Literals are compared as [`Atom`]s (holes are wildcards, complementary concepts fold:
 //! see [`super::atoms`]); new literals are written in canonical form and get named holes
@@ -167,11 +167,15 @@ pub fn update_sketch(
         edits: Vec::new(),
         used: Vec::new(),
     };
-    let change = if program.preferences.is_empty() {
-        let (name, labels) = request.new_preference.ok_or_else(|| {
+    let missing_named = request
+        .preference
+        .is_some_and(|p| program.preference(p).is_none());
+    let change = if program.preferences.is_empty() || missing_named {
+        let (default_name, labels) = request.new_preference.ok_or_else(|| {
             failed("the program has no preference yet, and no labels to create one with")
                 .with_hint("give the label set, e.g. --labels safe,unsafe")
         })?;
+        let name = request.preference.unwrap_or(default_name);
         editor.create(&text, name, labels, &label, &cnf)?
     } else {
         let pref = pick_preference(program, request.preference)?;
@@ -807,5 +811,45 @@ mod tests {
             "{}",
             u.text
         );
+    }
+
+    #[test]
+    fn a_disjunctive_condition_is_parenthesised_before_extending() {
+        let text = format!(
+            "{DOMAIN}\npreference is_safe -> {{safe, unsafe}} {{\n    safe when is_on(sidewalk) or is_on(grass)\n    unsafe otherwise\n}}\n"
+        );
+        let u = update(
+            &text,
+            "Safe as it is on the sidewalk and far from the car.",
+            "safe",
+        );
+        assert!(
+            matches!(u.change, Change::AddedRule { .. }),
+            "{:?}",
+            u.change
+        );
+        let text = format!(
+            "{DOMAIN}\npreference is_safe -> {{safe, unsafe}} {{\n    safe when is_far_away_from(car, ?) or is_far_away_from(person, ?)\n    unsafe otherwise\n}}\n"
+        );
+        let u = update(&text, "Safe as it is far from the bushes.", "safe");
+        assert!(
+            u.text.contains("safe   when (is_far_away_from(car, ?) or is_far_away_from(person, ?))\n                and is_far_away_from(bush, ?d_bush)"),
+            "{}",
+            u.text
+        );
+    }
+
+    #[test]
+    fn an_empty_preference_gets_its_first_rule() {
+        let text = format!("{DOMAIN}\npreference is_safe -> {{safe, unsafe}} {{\n}}\n");
+        let u = update(&text, "Safe as it is on grass.", "safe");
+        assert_eq!(
+            u.change,
+            Change::AddedRule {
+                rule: 0,
+                condition: "is_on(grass)".into()
+            }
+        );
+        assert!(u.text.contains("safe when is_on(grass)\n}"), "{}", u.text);
     }
 }
