@@ -325,3 +325,56 @@ fn learn_from_sentences_reports_the_curve() {
         .assert()
         .success();
 }
+
+#[test]
+fn define_file_stores_a_concept_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
+    std::fs::write(
+        dir.path().join("is_next_to_the_curb.syn"),
+        "/// True where the location is next to the curb.\nconcept is_next_to_the_curb() -> bool = distance_to(grass) < 0.5 m\n",
+    )
+    .unwrap();
+    let out = synapse(dir.path())
+        .args([
+            "sketch",
+            "p.syn",
+            "--lib",
+            "lib",
+            "--define-file",
+            "is_next_to_the_curb.syn",
+            "--says",
+        ])
+        .arg("Unsafe since it is next to the curb, even though on a sidewalk.")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.path().join("lib/is_next_to_the_curb.syn").is_file());
+    assert!(
+        stdout(&out).contains("not is_next_to_the_curb()"),
+        "{}",
+        stdout(&out)
+    );
+    // A file with its own domain is refused: the classes belong to the importing program.
+    std::fs::write(
+        dir.path().join("bad.syn"),
+        format!("{DOMAIN}\nconcept bad() -> bool = true\n"),
+    )
+    .unwrap();
+    let bad = synapse(dir.path())
+        .args([
+            "sketch",
+            "p.syn",
+            "--lib",
+            "lib",
+            "--define-file",
+            "bad.syn",
+            "--says",
+            "Safe as on grass.",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(stderr(&bad).contains("concepts only"), "{}", stderr(&bad));
+    assert!(!dir.path().join("lib/bad.syn").exists());
+}
