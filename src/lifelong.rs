@@ -32,6 +32,9 @@ pub struct Step {
     /// Demonstrations of the whole sequence the program labels right after this step
     /// (`None` while there is no preference to evaluate).
     pub correct: Option<usize>,
+    /// How many of the demonstrations seen so far the solver's values satisfy (before
+    /// they are written into the program's text).
+    pub fit: Option<usize>,
     pub total: usize,
 }
 
@@ -80,12 +83,16 @@ impl Lifelong<'_> {
                     }));
             }
             let (parse, change) = self.sketch_step(&compiled, demo, &mut text)?;
-            let correct = self.learn_step(&mut text, &demos[..=i], demos)?;
+            let (fit, correct) = match self.learn_step(&mut text, &demos[..=i], demos)? {
+                Some((fit, correct)) => (Some(fit), Some(correct)),
+                None => (None, None),
+            };
             steps.push(Step {
                 demo: demo.id.clone(),
                 parse,
                 change,
                 correct,
+                fit,
                 total: demos.len(),
             });
         }
@@ -147,13 +154,13 @@ impl Lifelong<'_> {
     }
 
     /// Learns the holes from `seen`, writes them into `text`, and counts how many of
-    /// `all` the program labels right.
+    /// `seen` the solver satisfied and how many of `all` the written program labels right.
     fn learn_step(
         &self,
         text: &mut String,
         seen: &[Demo],
         all: &[Demo],
-    ) -> Result<Option<usize>, Diagnostic> {
+    ) -> Result<Option<(usize, usize)>, Diagnostic> {
         let compiled = (self.compile)(text);
         let program = &compiled.checked.program;
         let Ok(pref) = pick_preference(program, Some(self.preference))
@@ -183,6 +190,7 @@ impl Lifelong<'_> {
         *text = write_back(&compiled, &values, self.source, &summary)?;
         let learned = (self.compile)(text);
         let outcomes = evaluate_demos(&learned.checked.program, pref, all, self.scenes)?;
-        Ok(Some(outcomes.iter().filter(|o| o.satisfied()).count()))
+        let correct = outcomes.iter().filter(|o| o.satisfied()).count();
+        Ok(Some((result.satisfied_demos(), correct)))
     }
 }

@@ -86,23 +86,28 @@ fn the_29_sentences_build_and_learn_a_program() {
     let mut out = String::from(
         "# Learning from sentences on the 29 CONTINGENCY demonstrations, one at a time.\n\
          # Regenerate: UPDATE_GOLDEN=1 cargo test --test lifelong_real_data\n\n\
-         # step demo  accuracy-on-all-29  sketch change\n",
+         # step demo  accuracy-on-all-29  solver-fit-on-seen  sketch change\n",
     );
     for (i, step) in run.steps.iter().enumerate() {
         let acc = step
             .correct
             .map_or("-".to_string(), |c| format!("{c}/{}", step.total));
+        let fit = step
+            .fit
+            .map_or("-".to_string(), |f| format!("{f}/{}", i + 1));
         out.push_str(&format!(
-            "{:>4} {}  {:>5}  {}\n",
+            "{:>4} {}  {:>5}  {:>5}  {}\n",
             i + 1,
             step.demo,
             acc,
+            fit,
             step.change
         ));
     }
     let last = run.steps.last().and_then(|s| s.correct).unwrap_or(0);
     out.push_str(&format!(
-        "\n# final: {last}/29 correct; the paper's final program: {paper_right}/29\n\n{}",
+        "\n# final: {last}/29 correct (the solver's exact values: {}/29); the paper's final program: {paper_right}/29\n\n{}",
+        run.steps.last().and_then(|s| s.fit).unwrap_or(0),
         run.program
     ));
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/sketch/lifelong.txt");
