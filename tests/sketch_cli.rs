@@ -378,3 +378,22 @@ fn define_file_stores_a_concept_file() {
     assert!(stderr(&bad).contains("concepts only"), "{}", stderr(&bad));
     assert!(!dir.path().join("lib/bad.syn").exists());
 }
+
+#[test]
+fn a_class_the_domain_lacks_is_not_taken_for_a_predicate() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
+    let out = synapse(dir.path())
+        .args(["sketch", "p.syn", "--says"])
+        .arg("Safe as it is far from the dog and on a sidewalk.")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("a class the domain lacks: `dog` (object"),
+        "{err}"
+    );
+    assert!(err.contains("`domain` block"), "{err}");
+    assert!(!err.contains("--define"), "{err}");
+}

@@ -20,10 +20,11 @@ use crate::fsutil::write_atomic;
 use crate::learn::{pick_preference, LearnOptions};
 use crate::lifelong::Lifelong;
 use crate::load::{compile, Compiled, FsResolver, ModuleText};
-use crate::nl::{parser_from_env, ExplanationParser, Parse};
+use crate::nl::{parser_from_env, ExplanationParser, ParamKind, Parse};
 use crate::sketch::{
-    definition_from_file, labels_of, learn_concept, library_dir, load_library, parse_define, store,
-    suggested_name, update_sketch, vocabulary, Signature, SketchRequest, CONCEPT_LABELS,
+    definition_from_file, labels_of, learn_concept, library_dir, load_library, missing_entity,
+    parse_define, store, suggested_name, update_sketch, vocabulary, Signature, SketchRequest,
+    CONCEPT_LABELS,
 };
 
 #[derive(clap::Args, Debug)]
@@ -158,7 +159,13 @@ pub fn run(args: SketchArgs) -> i32 {
         Err(d) => return fail(d),
     };
     if !parse.unknown_predicates.is_empty() {
-        return dialogue(&args, &parse, &lib_dir, &compiled);
+        let vocab = vocabulary(program, &library, &labels);
+        let entities: Vec<_> = parse
+            .unknown_predicates
+            .iter()
+            .map(|p| missing_entity(parser.as_ref(), &vocab, p))
+            .collect();
+        return dialogue(&args, &parse, &entities, &lib_dir, &compiled);
     }
     let name = args
         .preference
@@ -233,49 +240,92 @@ fn define(
     Ok(())
 }
 
-/// The library-update dialogue: which predicates are missing and how to define them.
-fn dialogue(args: &SketchArgs, parse: &Parse, lib_dir: &Path, compiled: &Compiled) -> i32 {
-    let missing: Vec<serde_json::Value> = parse
-        .unknown_predicates
-        .iter()
-        .map(|p| json!({"phrase": p, "suggested_name": suggested_name(p)}))
-        .collect();
-    let first = suggested_name(&parse.unknown_predicates[0]);
-    let d = Diagnostic::error(
-        codes::UNKNOWN_NAME,
-        format!(
-            "the sentence uses {} the concept library lacks: {}",
-            if missing.len() > 1 {
-                "predicates"
-            } else {
-                "a predicate"
-            },
-            parse
-                .unknown_predicates
-                .iter()
-                .map(|p| format!("\"{p}\""))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    )
-    .with_note(format!(
-        "the concept library is {}; the program is unchanged",
-        lib_dir.display()
-    ))
-    .with_hint(format!(
-        "define it and run again: --define \"{first} = EXPR\" (e.g. `distance_to(CLASS) < ?`), \
-         or --define-file FILE.syn; or teach it from a few demonstrations labelled true/false: \
-         --define \"{first} = EXPR-WITH-HOLES\" --concept-demos FILE.toml"
-    ));
+/// The library-update dialogue: which predicates (or classes) are missing and how to
+/// supply them. A class the domain lacks needs no definition, only a domain entry.
+fn dialogue(
+    args: &SketchArgs,
+    parse: &Parse,
+    entities: &[Option<(String, ParamKind)>],
+    lib_dir: &Path,
+    compiled: &Compiled,
+) -> i32 {
+    let mut missing = Vec::new();
+    let mut predicates = Vec::new();
+    let mut classes = Vec::new();
+    for (phrase, entity) in parse.unknown_predicates.iter().zip(entities) {
+        match entity {
+            Some((class, kind)) => {
+                let kind = if *kind == ParamKind::Terrain {
+                    "terrain"
+                } else {
+                    "object"
+                };
+                missing.push(json!({"phrase": phrase, "kind": kind, "class": class}));
+                classes.push(format!("`{class}` ({kind}, in \"{phrase}\")"));
+            }
+            None => {
+                missing.push(json!({"phrase": phrase, "kind": "predicate", "suggested_name": suggested_name(phrase)}));
+                predicates.push(phrase.clone());
+            }
+        }
+    }
+    let mut diagnostics = Vec::new();
+    if let Some(first) = predicates.first() {
+        let name = suggested_name(first);
+        let listed: Vec<String> = predicates.iter().map(|p| format!("\"{p}\"")).collect();
+        diagnostics.push(
+            Diagnostic::error(
+                codes::UNKNOWN_NAME,
+                format!(
+                    "the sentence uses {} the concept library lacks: {}",
+                    if predicates.len() > 1 { "predicates" } else { "a predicate" },
+                    listed.join(", ")
+                ),
+            )
+            .with_note(format!(
+                "the concept library is {}; the program is unchanged",
+                lib_dir.display()
+            ))
+            .with_hint(format!(
+                "define it and run again: --define \"{name} = EXPR\" (e.g. `distance_to(CLASS) < ?`), \
+                 or --define-file FILE.syn; or teach it from a few demonstrations labelled true/false: \
+                 --define \"{name} = EXPR-WITH-HOLES\" --concept-demos FILE.toml"
+            )),
+        );
+    }
+    if !classes.is_empty() {
+        diagnostics.push(
+            Diagnostic::error(
+                codes::UNKNOWN_CLASS,
+                format!(
+                    "the sentence names {} the domain lacks: {}",
+                    if classes.len() > 1 {
+                        "classes"
+                    } else {
+                        "a class"
+                    },
+                    classes.join(", ")
+                ),
+            )
+            .with_note("the program is unchanged")
+            .with_hint(
+                "add it to the program's `domain` block if perception can see it, then run again",
+            ),
+        );
+    }
     match args.format {
         OutputFormat::Json => {
             let mut v = parse.to_json();
             v["program"] = serde_json::Value::Null;
             v["missing"] = json!(missing);
-            v["message"] = json!(d.message);
+            v["message"] = json!(diagnostics
+                .iter()
+                .map(|d| d.message.clone())
+                .collect::<Vec<_>>()
+                .join("; "));
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
-        OutputFormat::Text => report(&compiled.sources, &[d], OutputFormat::Text),
+        OutputFormat::Text => report(&compiled.sources, &diagnostics, OutputFormat::Text),
     }
     EXIT_INPUT_ERROR
 }
