@@ -300,7 +300,8 @@ pub fn learn_concept(
     let program = &compiled.checked.program;
     let result = learn(program, 0, &renamed, scenes, options)?;
     let root = compiled.root();
-    let offset = wrapper.len() - wrapper[domain_block(domain).len()..].len();
+    // The definition's text starts right after the domain block in the wrapper.
+    let offset = domain_block(domain).len();
     let parsed = compiled
         .root_parsed()
         .ok_or_else(|| Diagnostic::error(codes::SOLVER_FAILED, "no program"))?;
