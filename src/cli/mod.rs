@@ -13,6 +13,7 @@ mod learn;
 mod lsp;
 mod run;
 mod scenes;
+mod sketch;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -53,6 +54,8 @@ pub enum Command {
     Explain(explain::ExplainArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
     Eval(eval::EvalArgs),
+    /// Merge a sentence ("safe since it is on a sidewalk") into a program's sketch.
+    Sketch(sketch::SketchArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
     ImportSsr(import_ssr::ImportSsrArgs),
     /// Run the language server on stdin/stdout (for editors).
@@ -92,6 +95,7 @@ pub fn main() -> i32 {
         Command::Explain(args) => explain::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
         Command::Lsp(args) => lsp::run(args),
+        Command::Sketch(args) => sketch::run(args),
     }
 }
 
