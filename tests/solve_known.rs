@@ -98,14 +98,15 @@ fn contradictory_constraints_keep_the_heavier() {
 
 #[test]
 fn strict_and_non_strict_ends() {
-    // x >= 3 keeps 3 itself; x > 3 moves inwards by the margin.
+    // Both move inwards by the margin: the interval's end is a data point, closed for
+    // x >= 3 and open for x > 3.
     let non_strict = Problem {
         holes: holes(1),
         soft: vec![soft(t(0, Cmp::Ge, 3.0), 1)],
         hard: vec![],
     };
     let (e, _) = both(&non_strict);
-    assert_eq!(e.values[0], 3.0);
+    assert_eq!(e.values[0], 4.0);
     assert!(e.intervals[0].lo_closed);
     let strict = Problem {
         holes: holes(1),

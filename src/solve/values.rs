@@ -10,9 +10,11 @@
 //!   data rather than sit on a demonstration's exact value:
 //!   - both ends finite: the midpoint (a single-point interval, as from `==`, gives that
 //!     point);
-//!   - one end infinite: the finite end itself when it is closed (the deciding atom is
-//!     non-strict, e.g. `x >= 3` keeps `3`), else the finite end moved inwards by the margin
-//!     `max(1, |end| / 10)`;
+//!   - one end infinite: the finite end moved inwards by the margin `max(1, |end| / 10)`,
+//!     whether the end is closed or open: the finite end is a demonstration's own value,
+//!     and a threshold sitting on it classifies the next, slightly different location by
+//!     chance (leave-one-out on the paper's 29 demonstrations: 21 of 29 with the margin,
+//!     20 with closed ends kept on the data point);
 //!   - both ends infinite (no constraint cares): `0`;
 //!   - an end that is only a hole bound (no constraint compares the hole with that
 //!     constant) counts as infinite here, so a bound of 90° does not drag a slope threshold
@@ -155,9 +157,7 @@ pub fn choose(iv: &Interval) -> f64 {
     match (iv.lo.is_finite(), iv.hi.is_finite()) {
         (true, true) if iv.lo == iv.hi => iv.lo,
         (true, true) => iv.lo / 2.0 + iv.hi / 2.0,
-        (true, false) if iv.lo_closed => iv.lo,
         (true, false) => iv.lo + margin(iv.lo),
-        (false, true) if iv.hi_closed => iv.hi,
         (false, true) => iv.hi - margin(iv.hi),
         (false, false) => 0.0,
     }
@@ -200,7 +200,7 @@ mod tests {
         };
         assert_eq!(choose(&iv(1.0, false, 3.0, false)), 2.0);
         assert_eq!(choose(&iv(4.0, true, 4.0, true)), 4.0);
-        assert_eq!(choose(&iv(3.0, true, f64::INFINITY, false)), 3.0);
+        assert_eq!(choose(&iv(3.0, true, f64::INFINITY, false)), 4.0);
         assert_eq!(choose(&iv(3.0, false, f64::INFINITY, false)), 4.0);
         assert_eq!(choose(&iv(f64::NEG_INFINITY, false, 50.0, false)), 45.0);
         assert_eq!(
