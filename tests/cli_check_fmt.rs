@@ -190,3 +190,24 @@ fn fmt_refuses_files_with_syntax_errors_and_keeps_them() {
     assert_eq!(out.status.code(), Some(1));
     assert_eq!(std::fs::read_to_string(&path).unwrap(), "concept = (");
 }
+
+#[test]
+fn the_command_line_definition_is_consistent() {
+    // clap checks argument definitions lazily; this finds a mismatch before a user does.
+    use clap::CommandFactory;
+    synapse::cli::Cli::command().debug_assert();
+    for sub in [
+        "check",
+        "fmt",
+        "run",
+        "learn",
+        "eval",
+        "explain",
+        "import-ssr",
+        "lsp",
+        "sketch",
+    ] {
+        let out = synapse().args([sub, "--help"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "{sub} --help");
+    }
+}

@@ -30,7 +30,7 @@ pub struct RunArgs {
     pub overlay: Option<PathBuf>,
     /// Values for holes, overriding learned ones: `d_person=2.5,max_slope=3`.
     #[arg(long, value_name = "NAME=VALUE,...", value_parser = parse_holes)]
-    pub holes: Option<Vec<(String, f64)>>,
+    pub holes: Option<HoleAssignments>,
     #[arg(long)]
     pub preference: Option<String>,
     #[arg(long, value_enum, default_value_t)]
@@ -39,7 +39,11 @@ pub struct RunArgs {
     pub lib: LibraryArgs,
 }
 
-fn parse_holes(text: &str) -> Result<Vec<(String, f64)>, String> {
+/// `--holes a=1,b=2`, parsed.
+#[derive(Debug, Clone, Default)]
+pub struct HoleAssignments(pub Vec<(String, f64)>);
+
+fn parse_holes(text: &str) -> Result<HoleAssignments, String> {
     text.split(',')
         .filter(|s| !s.trim().is_empty())
         .map(|pair| {
@@ -52,7 +56,8 @@ fn parse_holes(text: &str) -> Result<Vec<(String, f64)>, String> {
                 .map_err(|_| format!("`{value}` is not a number"))?;
             Ok((name.trim().trim_start_matches('?').to_string(), v))
         })
-        .collect()
+        .collect::<Result<Vec<_>, String>>()
+        .map(HoleAssignments)
 }
 
 pub fn run(args: RunArgs) -> i32 {
@@ -85,7 +90,7 @@ pub fn run(args: RunArgs) -> i32 {
     let values = match hole_values(
         &program.holes,
         &lowered,
-        args.holes.as_deref().unwrap_or(&[]),
+        args.holes.as_ref().map(|h| h.0.as_slice()).unwrap_or(&[]),
     ) {
         Ok(v) => v,
         Err(d) => return fail(d),
