@@ -30,4 +30,5 @@ pub mod solve;
 pub mod source;
 pub mod stdlib;
 pub mod syntax;
+pub mod synthetic;
 pub mod writeback;

@@ -1,0 +1,138 @@
+//! Synthetic demonstrations with a known answer: scenes from the project's generator,
+//! labelled by a *truth* program with known thresholds. Learning from them and comparing
+//! the learned thresholds (and the held-out mIOU) with the truth measures the learner end
+//! to end, on masks and on points.
+
+use std::path::Path;
+
+use crate::check::program::Program;
+use crate::demos::{DemoFile, DemoSpec};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::eval::{evaluate, hole_values, LabelMap, NO_LABEL};
+use crate::fsutil::write_atomic;
+use crate::ir::lower;
+use crate::render::{label_png, png_bytes};
+use crate::scene::Scene;
+use crate::scenegen::{generate_to_dir, SceneSpec};
+
+/// How the person labels a scene: every `stride`-th pixel of a mask, or a few points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Labelling {
+    /// A label mask keeping one pixel in `stride` along each axis (0 elsewhere).
+    Mask { stride: u32 },
+    /// `count` points per label, spread over the pixels with that label.
+    Points { count: usize },
+}
+
+/// The truth program's label map on a scene.
+pub fn truth_labels(truth: &Program, scene: &Scene) -> Result<LabelMap, Diagnostic> {
+    let lowered = lower(truth, 0)?;
+    let holes = hole_values(&truth.holes, &lowered, &[])?;
+    evaluate(&lowered, scene, &holes)
+}
+
+/// Writes `n` scenes (seeds `first_seed..`) of `width`×`height` under `dir`, labels them
+/// with `truth`, and returns the demonstrations (paths relative to `dir`).
+pub fn make_demos(
+    truth: &Program,
+    dir: &Path,
+    n: usize,
+    (width, height): (u32, u32),
+    first_seed: u64,
+    labelling: Labelling,
+) -> Result<DemoFile, Diagnostic> {
+    let labels = truth
+        .preferences
+        .first()
+        .map(|p| p.labels.clone())
+        .unwrap_or_default();
+    let mut demos = Vec::new();
+    for i in 0..n {
+        let seed = first_seed + i as u64;
+        let name = format!("scene-{seed:03}");
+        let scene_dir = dir.join(&name);
+        let scene = generate_to_dir(&SceneSpec::new(width, height, seed), &scene_dir)
+            .map_err(Diagnostic::from)?;
+        let map = truth_labels(truth, &scene)?;
+        match labelling {
+            Labelling::Mask { stride } => {
+                let mut sparse = map.clone();
+                for (idx, p) in sparse.pixels.iter_mut().enumerate() {
+                    let (x, y) = ((idx % map.width) as u32, (idx / map.width) as u32);
+                    if x % stride.max(1) != 0 || y % stride.max(1) != 0 {
+                        *p = NO_LABEL;
+                    }
+                }
+                let mask = format!("{name}/labels.png");
+                let bytes = png_bytes(&label_png(&sparse)).map_err(|e| {
+                    Diagnostic::error(codes::SCENE_IO, format!("cannot encode a mask: {e}"))
+                })?;
+                write_atomic(&dir.join(&mask), &bytes).map_err(|e| {
+                    Diagnostic::error(codes::SCENE_IO, format!("cannot write {mask}: {e}"))
+                })?;
+                demos.push(DemoSpec {
+                    id: Some(name.clone()),
+                    scene: Some(name),
+                    mask: Some(mask),
+                    ..DemoSpec::default()
+                });
+            }
+            Labelling::Points { count } => {
+                for (k, label) in labels.iter().enumerate() {
+                    let where_: Vec<usize> = (0..map.pixels.len())
+                        .filter(|i| map.pixels[*i] as usize == k)
+                        .collect();
+                    if where_.is_empty() {
+                        continue;
+                    }
+                    // Evenly spaced through the pixels of the label: deterministic.
+                    let step = (where_.len() / count.max(1)).max(1);
+                    let points: Vec<[u32; 2]> = where_
+                        .iter()
+                        .step_by(step)
+                        .take(count)
+                        .map(|i| [(i % map.width) as u32, (i / map.width) as u32])
+                        .collect();
+                    demos.push(DemoSpec {
+                        id: Some(format!("{name}-{label}")),
+                        label: Some(label.clone()),
+                        scene: Some(name.clone()),
+                        points: Some(points),
+                        ..DemoSpec::default()
+                    });
+                }
+            }
+        }
+    }
+    Ok(DemoFile { demos })
+}
+
+/// Pooled IoU per label and their mean over scenes, against the truth labels (pixels the
+/// truth leaves unlabelled are ignored).
+pub fn miou(predicted: &[LabelMap], truth: &[LabelMap], labels: usize) -> f64 {
+    let mut inter = vec![0usize; labels];
+    let mut union = vec![0usize; labels];
+    for (p, t) in predicted.iter().zip(truth) {
+        for (a, b) in p.pixels.iter().zip(&t.pixels) {
+            if *b == NO_LABEL {
+                continue;
+            }
+            for l in 0..labels {
+                let (x, y) = (*a as usize == l, *b as usize == l);
+                inter[l] += (x && y) as usize;
+                union[l] += (x || y) as usize;
+            }
+        }
+    }
+    let ious: Vec<f64> = inter
+        .iter()
+        .zip(&union)
+        .filter(|(_, u)| **u > 0)
+        .map(|(i, u)| *i as f64 / *u as f64)
+        .collect();
+    if ious.is_empty() {
+        0.0
+    } else {
+        ious.iter().sum::<f64>() / ious.len() as f64
+    }
+}
