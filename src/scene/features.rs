@@ -233,12 +233,11 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
                 *v = best;
             }
         }
-        for i in 0..n {
-            let c = g.polar[i];
+        for ((o, &c), &r) in out.iter_mut().zip(&g.polar).zip(&g.range) {
             if c != NO_CELL {
                 let ahead = next[c as usize];
                 if ahead.is_finite() {
-                    out[i] = (ahead - g.range[i]).max(0.0);
+                    *o = (ahead - r).max(0.0);
                 }
             }
         }
@@ -279,7 +278,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         free[v as usize * w + u as usize]
     };
     let mut out = vec![0.0; n];
-    for i in 0..n {
+    for (i, o) in out.iter_mut().enumerate() {
         if !g.gx[i].is_finite() {
             continue;
         }
@@ -288,7 +287,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
             .iter()
             .all(|o| traversable_at([x + o[0], y + o[1], z]))
         {
-            out[i] = 1.0;
+            *o = 1.0;
         }
     }
     out

@@ -31,7 +31,7 @@ pub struct LidarPoint {
 
 /// Parses a scan of 16-byte records.
 pub fn parse_scan(bytes: &[u8]) -> Result<Vec<LidarPoint>, String> {
-    if bytes.len() % 16 != 0 {
+    if !bytes.len().is_multiple_of(16) {
         return Err(format!(
             "a scan is a sequence of 16-byte (x, y, z, intensity) float32 records, but the file has {} bytes",
             bytes.len()

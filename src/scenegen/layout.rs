@@ -109,7 +109,7 @@ pub struct Layout {
 
 const BAY_WIDTH: f32 = 2.6;
 const BAY_DEPTH: f32 = 2.2;
-const LINE_WIDTH: f32 = 0.12;
+const LINE_WIDTH: f32 = 0.15;
 
 impl Layout {
     pub fn random(rng: &mut SplitMix64) -> Layout {
@@ -125,7 +125,7 @@ impl Layout {
             entrance_x + rng.range(7.0, 10.0),
             plaza_y,
         );
-        let parking_start = rng.range(26.0, 34.0);
+        let parking_start = rng.range(9.0, 14.0);
         let mut layout = Layout {
             far_curb: curb - rng.range(7.0, 8.0),
             curb,
@@ -186,7 +186,7 @@ impl Layout {
         if y > self.curb - BAY_DEPTH && x >= p0 - LINE_WIDTH / 2.0 && x <= p1 + LINE_WIDTH / 2.0 {
             let along = (x - p0).rem_euclid(BAY_WIDTH);
             let across_line = (y - (self.curb - BAY_DEPTH)).abs() < LINE_WIDTH / 2.0;
-            if along < LINE_WIDTH || along > BAY_WIDTH - LINE_WIDTH / 2.0 || across_line {
+            if !(LINE_WIDTH..=BAY_WIDTH - LINE_WIDTH / 2.0).contains(&along) || across_line {
                 return mark::PARKING_LINE;
             }
         }

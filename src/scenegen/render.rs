@@ -190,7 +190,7 @@ fn grain(seed: u64, x: f32, y: f32, cells_per_m: f32) -> f32 {
 
 fn ground_colour(id: u8, m: u8, x: f32, y: f32, seed: u64) -> [f32; 3] {
     let fine = grain(seed, x, y, 20.0);
-    let base = match id {
+    match id {
         terrain::SIDEWALK => {
             let joint = x.rem_euclid(1.5) < 0.04 || y.rem_euclid(1.5) < 0.04;
             let c = [182.0, 180.0, 174.0];
@@ -234,8 +234,7 @@ fn ground_colour(id: u8, m: u8, x: f32, y: f32, seed: u64) -> [f32; 3] {
             }
         }
         _ => [128.0, 128.0, 128.0],
-    };
-    base
+    }
 }
 
 /// The class's silhouette and colour at lateral offset `s` and height `z` (metres), or
@@ -248,7 +247,7 @@ fn object_colour(obj: &Object, s: f32, z: f32, seed: u64) -> Option<[f32; 3]> {
         Class::Person => {
             let head = s * s + (z - (h - 0.12)).powi(2) < 0.11 * 0.11;
             let torso = a < 0.21 && z >= 0.85 && z < h - 0.22;
-            let arms = a >= 0.21 && a < 0.27 && z >= 0.8 && z < h - 0.3;
+            let arms = (0.21..0.27).contains(&a) && (0.8..h - 0.3).contains(&z);
             let legs = z < 0.85 && a > 0.02 && a < 0.16;
             if head {
                 [224.0, 182.0, 150.0]
@@ -290,7 +289,7 @@ fn object_colour(obj: &Object, s: f32, z: f32, seed: u64) -> Option<[f32; 3]> {
             let cabin_half = w / 2.0 - 0.15 - 0.3 * ((z - 0.95) / 0.55);
             if z < 0.32 && a > w / 2.0 - 0.4 {
                 [22.0, 22.0, 24.0]
-            } else if z >= 0.25 && z < 0.95 {
+            } else if (0.25..0.95).contains(&z) {
                 if a > w / 2.0 - 0.2 && (0.68..0.8).contains(&z) {
                     [200.0, 30.0, 30.0]
                 } else {
