@@ -61,6 +61,22 @@ impl Camera {
         }
     }
 
+    /// The camera → ground rotation, row-major (its transpose maps ground to camera).
+    pub fn rotation(&self) -> [[f32; 3]; 3] {
+        self.rot
+    }
+
+    /// Rotates a ground-frame vector into the camera frame (no translation).
+    #[inline]
+    pub fn rotate_to_camera(&self, g: [f32; 3]) -> [f32; 3] {
+        let r = &self.rot;
+        [
+            r[0][0] * g[0] + r[1][0] * g[1] + r[2][0] * g[2],
+            r[0][1] * g[0] + r[1][1] * g[1] + r[2][1] * g[2],
+            r[0][2] * g[0] + r[1][2] * g[1] + r[2][2] * g[2],
+        ]
+    }
+
     /// The un-normalised camera ray of a pixel (its z component is 1).
     #[inline]
     pub fn ray_camera(&self, u: f32, v: f32) -> [f32; 3] {

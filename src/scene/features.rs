@@ -130,45 +130,32 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, Sc
 }
 
 /// Pixels whose ground point stands for the object's position on the ground.
-fn contact_pixels(scene: &Scene, mask: &[bool]) -> Vec<u32> {
-    let (w, h) = (scene.width as usize, scene.height as usize);
+fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
     if scene.depth.is_some() {
-        return (0..mask.len())
-            .filter(|&i| mask[i])
-            .map(|i| i as u32)
-            .collect();
+        return pixels.to_vec();
     }
-    let mut out = Vec::new();
-    for y in 0..h {
-        let row = &mask[y * w..(y + 1) * w];
-        if y + 1 == h {
-            out.extend((0..w).filter(|&x| row[x]).map(|x| (y * w + x) as u32));
-        } else {
-            let below = &mask[(y + 1) * w..(y + 2) * w];
-            out.extend(
-                (0..w)
-                    .filter(|&x| row[x] && !below[x])
-                    .map(|x| (y * w + x) as u32),
-            );
-        }
-    }
-    out
+    // Flat ground: the bottom pixel of each vertical run (no mask pixel right below).
+    let w = scene.width as usize;
+    pixels
+        .iter()
+        .copied()
+        .filter(|&p| mask.get(p as usize + w).is_none_or(|&below| !below))
+        .collect()
 }
 
-/// The class's site pixels and, for objects, its mask (whose pixels read 0).
-fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, Option<&'a [bool]>) {
-    if let Some(mask) = scene.objects.get(class) {
-        return (contact_pixels(scene, mask), Some(mask));
+/// The class's site pixels and, for objects, its own pixels (which read 0).
+fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
+    if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
+        return (contact_pixels(scene, mask, pixels), pixels);
     }
     match scene.terrain_id(class) {
         Some(id) => (
-            (0..scene.terrain.len())
-                .filter(|&i| scene.terrain[i] == id)
-                .map(|i| i as u32)
+            (0..scene.terrain.len() as u32)
+                .filter(|&i| scene.terrain[i as usize] == id)
                 .collect(),
-            None,
+            &[],
         ),
-        None => (Vec::new(), None),
+        None => (Vec::new(), &[]),
     }
 }
 
@@ -188,20 +175,20 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     }
     let mut out = vec![f32::INFINITY; n];
     if any {
-        let mut d2 = Vec::new();
-        Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d2);
+        let mut d = Vec::new();
+        Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d);
+        // Metres per cell once, on the (smaller) grid rather than per pixel.
+        for v in &mut d {
+            *v = v.sqrt() * grid.cell;
+        }
         for (o, &c) in out.iter_mut().zip(&g.cell) {
             if c != NO_CELL {
-                *o = d2[c as usize].sqrt() * grid.cell;
+                *o = d[c as usize];
             }
         }
     }
-    if let Some(mask) = own {
-        for (o, &m) in out.iter_mut().zip(mask) {
-            if m {
-                *o = 0.0;
-            }
-        }
+    for &p in own {
+        out[p as usize] = 0.0;
     }
     out
 }
@@ -209,7 +196,8 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
 fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
     let mut out = vec![f32::INFINITY; n];
-    let Some(mask) = scene.objects.get(class) else {
+    let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class))
+    else {
         return out;
     };
     let g = scene.geometry();
@@ -217,7 +205,7 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     // Nearest contact range per bin, then a suffix minimum along each direction.
     let mut next = vec![f32::INFINITY; pg.na * pg.nr];
     let mut any = false;
-    for p in contact_pixels(scene, mask) {
+    for p in contact_pixels(scene, mask, pixels) {
         let c = g.polar[p as usize];
         if c != NO_CELL {
             let slot = &mut next[c as usize];
@@ -242,10 +230,8 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
             }
         }
     }
-    for (o, &m) in out.iter_mut().zip(mask) {
-        if m {
-            *o = 0.0;
-        }
+    for &p in pixels {
+        out[p as usize] = 0.0;
     }
     out
 }
@@ -258,36 +244,44 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         .iter()
         .map(|&t| scene.traversable[t as usize])
         .collect();
-    for mask in scene.objects.values() {
-        for (f, &m) in free.iter_mut().zip(mask) {
-            *f &= !m;
+    for pixels in scene.object_pixels.values() {
+        for &p in pixels {
+            free[p as usize] = false;
         }
     }
     let g = scene.geometry();
     let cam = &scene.camera;
+    let k = cam.intrinsics;
+    // A pixel's point in camera coordinates is depth · (a, b, 1); the four neighbours are
+    // that plus fixed camera-frame vectors, so each costs one division, not a transform.
     let d = IN_THE_WAY_OFFSET_M;
-    let offsets = [[d, 0.0], [-d, 0.0], [0.0, d], [0.0, -d]];
-    let traversable_at = |p: [f32; 3]| -> bool {
-        let Some([u, v, _]) = cam.project(p) else {
-            return false;
-        };
-        let (u, v) = (u.round(), v.round());
-        if u < 0.0 || v < 0.0 || u >= w as f32 || v >= h as f32 {
-            return false;
-        }
-        free[v as usize * w + u as usize]
-    };
+    let offsets = [[d, 0.0, 0.0], [-d, 0.0, 0.0], [0.0, d, 0.0], [0.0, -d, 0.0]]
+        .map(|o| cam.rotate_to_camera(o));
+    let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+    let (wf, hf) = (w as f32, h as f32);
     let mut out = vec![0.0; n];
-    for (i, o) in out.iter_mut().enumerate() {
-        if !g.gx[i].is_finite() {
-            continue;
-        }
-        let (x, y, z) = (g.gx[i], g.gy[i], g.gz[i]);
-        if offsets
-            .iter()
-            .all(|o| traversable_at([x + o[0], y + o[1], z]))
-        {
-            *o = 1.0;
+    for y in 0..h {
+        let b = (y as f32 - k.cy) / k.fy;
+        for x in 0..w {
+            let i = y * w + x;
+            if !g.gx[i].is_finite() {
+                continue;
+            }
+            let t = g.depth[i];
+            let c = [t * a[x], t * b, t];
+            let all_free = offsets.iter().all(|o| {
+                let z = c[2] + o[2];
+                if z <= 1e-4 {
+                    return false;
+                }
+                let inv = 1.0 / z;
+                let u = (k.fx * (c[0] + o[0]) * inv + k.cx).round();
+                let v = (k.fy * (c[1] + o[1]) * inv + k.cy).round();
+                u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
+            });
+            if all_free {
+                out[i] = 1.0;
+            }
         }
     }
     out
@@ -296,37 +290,51 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let mut out = vec![0.0; w * h];
-    if scene.depth.is_none() {
+    if scene.depth.is_none() || w < 2 || h < 2 {
         return out;
     }
     let g = scene.geometry();
     const STEP: usize = 2;
-    let point = |i: usize| [g.gx[i], g.gy[i], g.gz[i]];
+    let (gx, gy, gz) = (&g.gx, &g.gy, &g.gz);
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(STEP), (y + STEP).min(h - 1));
-        for x in 0..w {
+        let row = &mut out[y * w..(y + 1) * w];
+        for (x, o) in row.iter_mut().enumerate() {
             let (x0, x1) = (x.saturating_sub(STEP), (x + STEP).min(w - 1));
-            if x0 == x1 || y0 == y1 {
-                continue;
-            }
-            let (l, r) = (point(y * w + x0), point(y * w + x1));
-            let (t, b) = (point(y0 * w + x), point(y1 * w + x));
-            let a = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
-            let c = [b[0] - t[0], b[1] - t[1], b[2] - t[2]];
-            let nrm = [
-                a[1] * c[2] - a[2] * c[1],
-                a[2] * c[0] - a[0] * c[2],
-                a[0] * c[1] - a[1] * c[0],
-            ];
-            let horizontal = (nrm[0] * nrm[0] + nrm[1] * nrm[1]).sqrt();
-            let s = horizontal.atan2(nrm[2].abs()).to_degrees();
-            // NaN when a neighbour has no point: documented as 0.
+            let (l, r, t, b) = (y * w + x0, y * w + x1, y0 * w + x, y1 * w + x);
+            let a = [gx[r] - gx[l], gy[r] - gy[l], gz[r] - gz[l]];
+            let c = [gx[b] - gx[t], gy[b] - gy[t], gz[b] - gz[t]];
+            let nx = a[1] * c[2] - a[2] * c[1];
+            let ny = a[2] * c[0] - a[0] * c[2];
+            let nz = (a[0] * c[1] - a[1] * c[0]).abs();
+            let horizontal = (nx * nx + ny * ny).sqrt();
+            // NaN when a neighbour has no point (documented as 0).
+            let s = atan2_deg(horizontal, nz);
             if s.is_finite() {
-                out[y * w + x] = s;
+                *o = s;
             }
         }
     }
     out
+}
+
+/// `atan2(y, x)` in degrees for `y, x ≥ 0`, within 0.01° of the exact value; several
+/// times faster than `f32::atan2`, which dominated the slope field.
+#[inline]
+fn atan2_deg(y: f32, x: f32) -> f32 {
+    let (lo, hi) = if y < x { (y, x) } else { (x, y) };
+    let r = lo / hi;
+    // Minimax polynomial for atan on [0, 1] (max error about 1e-5 rad).
+    let r2 = r * r;
+    let atan = r
+        * (0.999_866
+            + r2 * (-0.330_299_5 + r2 * (0.180_141 + r2 * (-0.085_133 + r2 * 0.020_835_1))));
+    let angle = if y < x {
+        atan
+    } else {
+        std::f32::consts::FRAC_PI_2 - atan
+    };
+    angle.to_degrees()
 }
 
 fn within_parking_lines(scene: &Scene) -> Vec<f32> {

@@ -96,21 +96,41 @@ impl Geometry {
         let mut depth = vec![f32::INFINITY; n];
         let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
+        // The ground-frame ray of pixel (x, y) is a·R₀ + b·R₁ + R₂ (columns of the
+        // rotation), with a per column and b per row: no per-pixel matrix product.
+        let k = cam.intrinsics;
+        let rot = cam.rotation();
+        let col = |j: usize| [rot[0][j], rot[1][j], rot[2][j]];
+        let (r0, r1, r2) = (col(0), col(1), col(2));
+        let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+        let cam_h = cam.pose.height;
         for y in 0..h {
-            for x in 0..w {
+            let b = (y as f32 - k.cy) / k.fy;
+            let row = [r1[0] * b + r2[0], r1[1] * b + r2[1], r1[2] * b + r2[2]];
+            for (x, &ax) in a.iter().enumerate() {
                 let i = y * w + x;
-                let point = match &scene.depth {
-                    Some(d) if d[i].is_finite() => {
-                        depth[i] = d[i];
-                        Some(cam.point_at_depth(x as f32, y as f32, d[i]))
+                let ray = [
+                    row[0] + ax * r0[0],
+                    row[1] + ax * r0[1],
+                    row[2] + ax * r0[2],
+                ];
+                let (t, pz) = match &scene.depth {
+                    Some(d) => {
+                        let t = d[i];
+                        if !t.is_finite() {
+                            continue;
+                        }
+                        (t, cam_h + t * ray[2])
                     }
-                    Some(_) => None,
-                    None => cam.ground_hit(x as f32, y as f32).map(|[px, py, t]| {
-                        depth[i] = t;
-                        [px, py, 0.0]
-                    }),
+                    None => {
+                        if ray[2] > -1e-6 {
+                            continue;
+                        }
+                        (cam_h / -ray[2], 0.0)
+                    }
                 };
-                let Some([px, py, pz]) = point else { continue };
+                depth[i] = t;
+                let (px, py) = (t * ray[0], t * ray[1]);
                 if px * px + py * py > max_r2 {
                     continue;
                 }

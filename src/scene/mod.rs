@@ -56,6 +56,8 @@ pub struct Scene {
     terrain: Vec<u8>,
     terrain_classes: BTreeMap<u8, String>,
     objects: BTreeMap<String, Vec<bool>>,
+    /// The same masks as sorted pixel indices, so per-class work is O(object pixels).
+    object_pixels: BTreeMap<String, Vec<u32>>,
     depth: Option<Vec<f32>>,
     terrain_marks: Option<Vec<u8>>,
     parking_lines: Option<Vec<bool>>,
@@ -76,6 +78,7 @@ impl Clone for Scene {
             terrain: self.terrain.clone(),
             terrain_classes: self.terrain_classes.clone(),
             objects: self.objects.clone(),
+            object_pixels: self.object_pixels.clone(),
             depth: self.depth.clone(),
             terrain_marks: self.terrain_marks.clone(),
             parking_lines: self.parking_lines.clone(),
@@ -142,8 +145,8 @@ impl Scene {
 
     /// Whether at least one pixel shows this object or terrain class.
     pub fn has_class(&self, name: &str) -> bool {
-        if let Some(mask) = self.objects.get(name) {
-            return mask.iter().any(|&m| m);
+        if let Some(pixels) = self.object_pixels.get(name) {
+            return !pixels.is_empty();
         }
         match self.terrain_id(name) {
             Some(id) => self.terrain.contains(&id),

@@ -215,6 +215,16 @@ impl SceneParts {
             camera: Camera::new(self.intrinsics, self.pose),
             terrain: self.terrain,
             terrain_classes: self.terrain_classes,
+            object_pixels: self
+                .objects
+                .iter()
+                .map(|(name, mask)| {
+                    let pixels = (0..mask.len() as u32)
+                        .filter(|&i| mask[i as usize])
+                        .collect();
+                    (name.clone(), pixels)
+                })
+                .collect(),
             objects: self.objects,
             depth,
             terrain_marks: self.terrain_marks,

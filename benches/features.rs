@@ -1,0 +1,120 @@
+//! Feature-field timings on generated street scenes (10 object classes).
+//!
+//! `cargo bench --bench features` (add `RAYON_NUM_THREADS=1` for the single-core figure;
+//! the fields are computed on one thread either way). Goal: all fields of a 960×540 scene
+//! in ≤ 30 ms on one core.
+
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use synapse::scene::{FeatureKey, Scene};
+use synapse::scenegen::{generate, Class, SceneSpec};
+
+/// Every field a CONTINGENCY program can read: terrain, depth, slope, in_the_way and
+/// distance_to / frontal_distance for each of the ten object classes.
+fn all_keys() -> Vec<FeatureKey> {
+    let mut keys = vec![
+        FeatureKey::Terrain,
+        FeatureKey::Depth,
+        FeatureKey::Slope,
+        FeatureKey::InTheWay,
+    ];
+    for class in Class::ALL {
+        keys.push(FeatureKey::DistanceTo(class.name().into()));
+        keys.push(FeatureKey::FrontalDistance(class.name().into()));
+    }
+    keys
+}
+
+fn compute_all(scene: &Scene, keys: &[FeatureKey]) {
+    for key in keys {
+        // Benches may unwrap: generated scenes are valid.
+        std::hint::black_box(scene.feature(key).unwrap());
+    }
+}
+
+fn scene(w: u32, h: u32) -> Scene {
+    generate(&SceneSpec::new(w, h, 7)).unwrap()
+}
+
+fn all_fields(c: &mut Criterion) {
+    let keys = all_keys();
+    let base = scene(960, 540);
+    c.bench_function("all_fields_960x540", |b| {
+        b.iter_batched(
+            || base.clone(),
+            |s| compute_all(&s, &keys),
+            BatchSize::LargeInput,
+        )
+    });
+    let mut flat = synapse::scenegen::generate_parts(&SceneSpec {
+        with_depth: false,
+        ..SceneSpec::new(960, 540, 7)
+    })
+    .unwrap();
+    flat.depth = None;
+    let flat = flat.into_scene(None).unwrap();
+    c.bench_function("all_fields_960x540_flat_ground", |b| {
+        b.iter_batched(
+            || flat.clone(),
+            |s| compute_all(&s, &keys),
+            BatchSize::LargeInput,
+        )
+    });
+}
+
+fn per_feature(c: &mut Criterion) {
+    let base = scene(960, 540);
+    let mut group = c.benchmark_group("feature_960x540");
+    group.bench_function("geometry", |b| {
+        b.iter_batched(|| base.clone(), |s| s.ground_grid(), BatchSize::LargeInput)
+    });
+    let keys = [
+        FeatureKey::Terrain,
+        FeatureKey::Depth,
+        FeatureKey::Slope,
+        FeatureKey::InTheWay,
+        FeatureKey::DistanceTo("person".into()),
+        FeatureKey::DistanceTo("sidewalk".into()),
+        FeatureKey::FrontalDistance("entrance".into()),
+        FeatureKey::WithinParkingLines,
+    ];
+    for key in keys {
+        group.bench_function(key.to_string(), |b| {
+            b.iter_batched(
+                || {
+                    let s = base.clone();
+                    // Back-projection is shared by all fields; time it separately.
+                    s.ground_grid();
+                    s
+                },
+                |s| s.feature(&key).unwrap(),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+fn scaling(c: &mut Criterion) {
+    let keys = all_keys();
+    let mut group = c.benchmark_group("all_fields_by_size");
+    group.sample_size(10);
+    for (w, h) in [(666, 375), (943, 530), (1333, 750), (1886, 1061)] {
+        let base = scene(w, h);
+        let mp = (w * h) as f64 / 1e6;
+        group.bench_with_input(
+            BenchmarkId::from_parameter(format!("{mp:.2}MP")),
+            &base,
+            |b, base| {
+                b.iter_batched(
+                    || base.clone(),
+                    |s| compute_all(&s, &keys),
+                    BatchSize::LargeInput,
+                )
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, all_fields, per_feature, scaling);
+criterion_main!(benches);
