@@ -37,7 +37,6 @@ pub fn parse_npy(bytes: &[u8]) -> Result<NpyArray, String> {
     let header = std::str::from_utf8(&bytes[header_start..header_end])
         .map_err(|_| "the .npy header is not text")?;
     let descr = dict_value(header, "descr").ok_or("the .npy header has no `descr`")?;
-    let descr = descr.trim_matches(|c| c == '\'' || c == '"');
     let fortran = match dict_value(header, "fortran_order") {
         Some(v) if v.starts_with("True") => true,
         Some(v) if v.starts_with("False") => false,
@@ -120,14 +119,26 @@ pub fn write_npy(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
     out
 }
 
-/// The raw text after `'key':` in the header dict, up to the next top-level comma.
+/// The value after `'key':` in the header dict: a quoted string without its quotes, a
+/// parenthesised tuple with its parentheses, or a bare word.
 fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
     let pat1 = format!("'{key}'");
     let pat2 = format!("\"{key}\"");
     let at = header.find(&pat1).or_else(|| header.find(&pat2))?;
     let rest = &header[at + pat1.len()..];
     let rest = rest.trim_start().strip_prefix(':')?.trim_start();
-    Some(rest)
+    let first = rest.chars().next()?;
+    match first {
+        '\'' | '"' => {
+            let body = &rest[1..];
+            body.find(first).map(|end| &body[..end])
+        }
+        '(' => rest.find(')').map(|end| &rest[..=end]),
+        _ => {
+            let end = rest.find([',', '}']).unwrap_or(rest.len());
+            Some(rest[..end].trim())
+        }
+    }
 }
 
 fn parse_shape(header: &str) -> Result<Vec<usize>, String> {
