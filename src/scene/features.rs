@@ -262,13 +262,13 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
     let mut out = vec![0.0; n];
     for y in 0..h {
         let b = (y as f32 - k.cy) / k.fy;
-        for x in 0..w {
+        for (x, &ax) in a.iter().enumerate() {
             let i = y * w + x;
             if !g.gx[i].is_finite() {
                 continue;
             }
             let t = g.depth[i];
-            let c = [t * a[x], t * b, t];
+            let c = [t * ax, t * b, t];
             let all_free = offsets.iter().all(|o| {
                 let z = c[2] + o[2];
                 if z <= 1e-4 {
