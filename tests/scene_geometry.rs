@@ -157,3 +157,37 @@ fn depth_back_projection_agrees_with_the_flat_model() {
     let max = slope.iter().cloned().fold(0.0f32, f32::max);
     assert!(max < 1.0, "flat ground slope up to {max}°");
 }
+
+#[test]
+fn slope_of_an_inclined_plane_is_its_angle() {
+    let pose = Pose {
+        height: 1.5,
+        pitch_deg: 8.0,
+        roll_deg: 0.0,
+    };
+    let cam = Camera::new(K, pose);
+    for angle in [5.0f32, 10.0, 20.0] {
+        // Ground rising ahead: Z = X · tan(angle); the ray hits it at t = H / (dx·tan − dz).
+        let tan = angle.to_radians().tan();
+        let depth: Vec<f32> = (0..240u32)
+            .flat_map(|v| (0..320u32).map(move |u| (u, v)))
+            .map(|(u, v)| {
+                let d = cam.ray_ground(u as f32, v as f32);
+                let t = 1.5 / (d[0] * tan - d[2]);
+                if t > 0.0 && t < 50.0 {
+                    t
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut p = parts(pose);
+        p.depth = Some(depth);
+        let scene = p.into_scene(None).unwrap();
+        let slope = scene.feature(&synapse::scene::FeatureKey::Slope).unwrap();
+        for (u, v) in [(160usize, 200usize), (40, 230), (300, 180)] {
+            let s = slope[[v, u]];
+            assert!((s - angle).abs() < 0.2, "{angle}° plane at ({u},{v}): {s}");
+        }
+    }
+}

@@ -173,20 +173,30 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
             any = true;
         }
     }
-    let mut out = vec![f32::INFINITY; n];
-    if any {
-        let mut d = Vec::new();
-        Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d);
-        // Metres per cell once, on the (smaller) grid rather than per pixel.
-        for v in &mut d {
-            *v = v.sqrt() * grid.cell;
+    if !any {
+        let mut out = vec![f32::INFINITY; n];
+        for &p in own {
+            out[p as usize] = 0.0;
         }
-        for (o, &c) in out.iter_mut().zip(&g.cell) {
-            if c != NO_CELL {
-                *o = d[c as usize];
-            }
-        }
+        return out;
     }
+    let mut d = Vec::new();
+    Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d);
+    // Metres once per cell, on the (smaller) grid rather than per pixel.
+    for v in &mut d {
+        *v = v.sqrt() * grid.cell;
+    }
+    let mut out: Vec<f32> = g
+        .cell
+        .iter()
+        .map(|&c| {
+            if c == NO_CELL {
+                f32::INFINITY
+            } else {
+                d[c as usize]
+            }
+        })
+        .collect();
     for &p in own {
         out[p as usize] = 0.0;
     }
@@ -264,7 +274,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         let b = (y as f32 - k.cy) / k.fy;
         for (x, &ax) in a.iter().enumerate() {
             let i = y * w + x;
-            if !g.gx[i].is_finite() {
+            if g.cell[i] == NO_CELL {
                 continue;
             }
             let t = g.depth[i];
@@ -275,8 +285,9 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
                     return false;
                 }
                 let inv = 1.0 / z;
-                let u = (k.fx * (c[0] + o[0]) * inv + k.cx).round();
-                let v = (k.fy * (c[1] + o[1]) * inv + k.cy).round();
+                // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
+                let u = k.fx * (c[0] + o[0]) * inv + k.cx + 0.5;
+                let v = k.fy * (c[1] + o[1]) * inv + k.cy + 0.5;
                 u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
             });
             if all_free {
@@ -290,26 +301,52 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let mut out = vec![0.0; w * h];
-    if scene.depth.is_none() || w < 2 || h < 2 {
+    let Some(depth) = &scene.depth else {
+        return out;
+    };
+    if w < 2 || h < 2 {
         return out;
     }
-    let g = scene.geometry();
+    // Camera-frame points depth · (a, b, 1); the normal is compared with the camera-frame
+    // vertical, so nothing is rotated per pixel.
+    let cam = &scene.camera;
+    let k = cam.intrinsics;
+    let up = cam.rotate_to_camera([0.0, 0.0, 1.0]);
+    let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+    let b: Vec<f32> = (0..h).map(|y| (y as f32 - k.cy) / k.fy).collect();
+    let point = |x: usize, y: usize| {
+        let t = depth[y * w + x];
+        [t * a[x], t * b[y], t]
+    };
     const STEP: usize = 2;
-    let (gx, gy, gz) = (&g.gx, &g.gy, &g.gz);
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(STEP), (y + STEP).min(h - 1));
         let row = &mut out[y * w..(y + 1) * w];
         for (x, o) in row.iter_mut().enumerate() {
             let (x0, x1) = (x.saturating_sub(STEP), (x + STEP).min(w - 1));
-            let (l, r, t, b) = (y * w + x0, y * w + x1, y0 * w + x, y1 * w + x);
-            let a = [gx[r] - gx[l], gy[r] - gy[l], gz[r] - gz[l]];
-            let c = [gx[b] - gx[t], gy[b] - gy[t], gz[b] - gz[t]];
-            let nx = a[1] * c[2] - a[2] * c[1];
-            let ny = a[2] * c[0] - a[0] * c[2];
-            let nz = (a[0] * c[1] - a[1] * c[0]).abs();
-            let horizontal = (nx * nx + ny * ny).sqrt();
-            // NaN when a neighbour has no point (documented as 0).
-            let s = atan2_deg(horizontal, nz);
+            let finite = [
+                depth[y * w + x0],
+                depth[y * w + x1],
+                depth[y0 * w + x],
+                depth[y1 * w + x],
+            ]
+            .iter()
+            .all(|d| d.is_finite());
+            if !finite {
+                continue;
+            }
+            let (l, r, t, bt) = (point(x0, y), point(x1, y), point(x, y0), point(x, y1));
+            let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
+            let q = [bt[0] - t[0], bt[1] - t[1], bt[2] - t[2]];
+            let nrm = [
+                p[1] * q[2] - p[2] * q[1],
+                p[2] * q[0] - p[0] * q[2],
+                p[0] * q[1] - p[1] * q[0],
+            ];
+            let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
+            let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
+            let horizontal = (total - vertical * vertical).max(0.0).sqrt();
+            let s = atan2_deg(horizontal, vertical.abs());
             if s.is_finite() {
                 *o = s;
             }

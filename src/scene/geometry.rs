@@ -11,9 +11,9 @@
 //!   predicates about the location are false there).
 //! - Points farther than the scene's range limit from the camera have no point either.
 //!
-//! Invariant: `gx[i]` is finite iff `cell[i] != NO_CELL`.
+//! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
 
-use super::Scene;
+use super::{Camera, Scene};
 
 /// Marks a pixel without a grid cell.
 pub const NO_CELL: u32 = u32::MAX;
@@ -73,15 +73,57 @@ pub struct PolarGrid {
 }
 
 pub(crate) struct Geometry {
-    pub gx: Vec<f32>,
-    pub gy: Vec<f32>,
-    pub gz: Vec<f32>,
+    /// Optical depth, `INFINITY` where unknown or above the horizon.
     pub depth: Vec<f32>,
+    /// Ground-grid cell, `NO_CELL` for pixels without a ground point.
     pub cell: Vec<u32>,
+    /// Horizontal distance from the camera's foot, `INFINITY` without a ground point.
     pub range: Vec<f32>,
+    /// Polar-grid bin, `NO_CELL` without a ground point or azimuth.
     pub polar: Vec<u32>,
     pub grid: GroundGrid,
     pub polar_grid: PolarGrid,
+}
+
+/// Per-pixel rays without per-pixel matrix products: the ground-frame ray of pixel
+/// `(x, y)` is `a[x]·R₀ + b(y)·R₁ + R₂` (columns of the camera rotation).
+struct Rays {
+    a: Vec<f32>,
+    cols: [[f32; 3]; 3],
+    cy: f32,
+    fy: f32,
+}
+
+impl Rays {
+    fn new(cam: &Camera, w: usize) -> Rays {
+        let k = cam.intrinsics;
+        let rot = cam.rotation();
+        let col = |j: usize| [rot[0][j], rot[1][j], rot[2][j]];
+        Rays {
+            a: (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect(),
+            cols: [col(0), col(1), col(2)],
+            cy: k.cy,
+            fy: k.fy,
+        }
+    }
+
+    /// The part of the ray shared by a row.
+    #[inline]
+    fn row(&self, y: usize) -> [f32; 3] {
+        let b = (y as f32 - self.cy) / self.fy;
+        let [_, r1, r2] = self.cols;
+        [r1[0] * b + r2[0], r1[1] * b + r2[1], r1[2] * b + r2[2]]
+    }
+
+    #[inline]
+    fn ray(&self, row: &[f32; 3], x: usize) -> [f32; 3] {
+        let (ax, r0) = (self.a[x], self.cols[0]);
+        [
+            row[0] + ax * r0[0],
+            row[1] + ax * r0[1],
+            row[2] + ax * r0[2],
+        ]
+    }
 }
 
 impl Geometry {
@@ -89,58 +131,46 @@ impl Geometry {
         let (w, h) = (scene.width as usize, scene.height as usize);
         let n = w * h;
         let cam = &scene.camera;
+        let rays = Rays::new(cam, w);
         let max_r2 = scene.max_range * scene.max_range;
-        let mut gx = vec![f32::NAN; n];
-        let mut gy = vec![f32::NAN; n];
-        let mut gz = vec![f32::NAN; n];
+        let cam_h = cam.pose.height;
         let mut depth = vec![f32::INFINITY; n];
+        let mut range = vec![f32::INFINITY; n];
         let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
-        // The ground-frame ray of pixel (x, y) is a·R₀ + b·R₁ + R₂ (columns of the
-        // rotation), with a per column and b per row: no per-pixel matrix product.
-        let k = cam.intrinsics;
-        let rot = cam.rotation();
-        let col = |j: usize| [rot[0][j], rot[1][j], rot[2][j]];
-        let (r0, r1, r2) = (col(0), col(1), col(2));
-        let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
-        let cam_h = cam.pose.height;
+        let (mut tmin, mut tmax) = (f32::INFINITY, f32::NEG_INFINITY);
+
+        // Pass 1: depth, range and the extent of the ground points. Ground points are
+        // recomputed in pass 2 rather than stored: arithmetic is cheaper than memory here.
         for y in 0..h {
-            let b = (y as f32 - k.cy) / k.fy;
-            let row = [r1[0] * b + r2[0], r1[1] * b + r2[1], r1[2] * b + r2[2]];
-            for (x, &ax) in a.iter().enumerate() {
+            let row = rays.row(y);
+            for x in 0..w {
                 let i = y * w + x;
-                let ray = [
-                    row[0] + ax * r0[0],
-                    row[1] + ax * r0[1],
-                    row[2] + ax * r0[2],
-                ];
-                let (t, pz) = match &scene.depth {
-                    Some(d) => {
-                        let t = d[i];
-                        if !t.is_finite() {
-                            continue;
-                        }
-                        (t, cam_h + t * ray[2])
-                    }
-                    None => {
-                        if ray[2] > -1e-6 {
-                            continue;
-                        }
-                        (cam_h / -ray[2], 0.0)
-                    }
+                let ray = rays.ray(&row, x);
+                let t = match &scene.depth {
+                    Some(d) => d[i],
+                    None if ray[2] < -1e-6 => cam_h / -ray[2],
+                    None => continue,
                 };
-                depth[i] = t;
-                let (px, py) = (t * ray[0], t * ray[1]);
-                if px * px + py * py > max_r2 {
+                if !t.is_finite() {
                     continue;
                 }
-                gx[i] = px;
-                gy[i] = py;
-                gz[i] = pz;
+                depth[i] = t;
+                let (px, py) = (t * ray[0], t * ray[1]);
+                let r2 = px * px + py * py;
+                if r2 > max_r2 {
+                    continue;
+                }
+                range[i] = r2.sqrt();
                 xmin = xmin.min(px);
                 xmax = xmax.max(px);
                 ymin = ymin.min(py);
                 ymax = ymax.max(py);
+                if px > MIN_FORWARD_M {
+                    let slope = py / px;
+                    tmin = tmin.min(slope);
+                    tmax = tmax.max(slope);
+                }
             }
         }
 
@@ -164,62 +194,51 @@ impl Geometry {
                 ny: 0,
             }
         };
-        let mut cell = vec![NO_CELL; n];
-        for i in 0..n {
-            if gx[i].is_finite() {
-                // A point can fall just outside through rounding; then it has no cell,
-                // and we drop its ground point to keep the invariant.
-                match grid.cell_of(gx[i], gy[i]) {
-                    Some(c) => cell[i] = c as u32,
-                    None => gx[i] = f32::NAN,
-                }
-            }
-        }
-
-        // Polar grid: the lateral slope t = Y/X is monotonic in azimuth for X > 0.
-        let k = &cam.intrinsics;
-        let dt = FRONTAL_COLUMNS_PER_BIN / k.fx;
-        let (mut tmin, mut tmax) = (f32::INFINITY, f32::NEG_INFINITY);
-        let mut range = vec![f32::INFINITY; n];
-        for i in 0..n {
-            if gx[i].is_finite() && gx[i] > MIN_FORWARD_M {
-                let t = gy[i] / gx[i];
-                tmin = tmin.min(t);
-                tmax = tmax.max(t);
-                range[i] = (gx[i] * gx[i] + gy[i] * gy[i]).sqrt();
-            }
-        }
-        let polar_grid = if tmin.is_finite() {
-            PolarGrid {
-                t0: tmin,
-                dt,
-                na: ((tmax - tmin) / dt) as usize + 1,
-                dr: FRONTAL_RANGE_BIN_M,
-                nr: (scene.max_range / FRONTAL_RANGE_BIN_M) as usize + 2,
-            }
-        } else {
-            PolarGrid {
-                t0: 0.0,
-                dt,
-                na: 0,
-                dr: FRONTAL_RANGE_BIN_M,
-                nr: 0,
-            }
+        // Polar grid: the lateral slope Y/X is monotonic in azimuth for X > 0.
+        let dt = FRONTAL_COLUMNS_PER_BIN / cam.intrinsics.fx;
+        let polar_grid = PolarGrid {
+            t0: if tmin.is_finite() { tmin } else { 0.0 },
+            dt,
+            na: if tmin.is_finite() {
+                ((tmax - tmin) / dt) as usize + 1
+            } else {
+                0
+            },
+            dr: FRONTAL_RANGE_BIN_M,
+            nr: (scene.max_range / FRONTAL_RANGE_BIN_M) as usize + 2,
         };
+
+        // Pass 2: grid cells and polar bins.
+        let mut cell = vec![NO_CELL; n];
         let mut polar = vec![NO_CELL; n];
-        for i in 0..n {
-            if range[i].is_finite() {
-                let a = (((gy[i] / gx[i]) - polar_grid.t0) / dt) as usize;
-                let r = (range[i] / polar_grid.dr) as usize;
-                if a < polar_grid.na && r < polar_grid.nr {
-                    polar[i] = (a * polar_grid.nr + r) as u32;
+        let (inv_cell, inv_dt, inv_dr) = (1.0 / grid.cell, 1.0 / dt, 1.0 / polar_grid.dr);
+        for y in 0..h {
+            let row = rays.row(y);
+            for x in 0..w {
+                let i = y * w + x;
+                if !range[i].is_finite() {
+                    continue;
+                }
+                let ray = rays.ray(&row, x);
+                let (px, py) = (depth[i] * ray[0], depth[i] * ray[1]);
+                let fx = (px - grid.x0) * inv_cell;
+                let fy = (py - grid.y0) * inv_cell;
+                if !(fx >= 0.0 && fy >= 0.0 && (fx as usize) < grid.nx && (fy as usize) < grid.ny) {
+                    // Only rounding can put a point outside; drop it to keep the invariant.
+                    range[i] = f32::INFINITY;
+                    continue;
+                }
+                cell[i] = (fy as usize * grid.nx + fx as usize) as u32;
+                if px > MIN_FORWARD_M {
+                    let a = ((py / px - polar_grid.t0) * inv_dt) as usize;
+                    let r = (range[i] * inv_dr) as usize;
+                    if a < polar_grid.na && r < polar_grid.nr {
+                        polar[i] = (a * polar_grid.nr + r) as u32;
+                    }
                 }
             }
         }
         Geometry {
-            gx,
-            gy,
-            gz,
             depth,
             cell,
             range,
@@ -227,5 +246,15 @@ impl Geometry {
             grid,
             polar_grid,
         }
+    }
+
+    /// The ground point `(X, Y)` of pixel `(x, y)`, recomputed from its depth.
+    pub fn ground_point(&self, cam: &Camera, w: usize, x: usize, y: usize) -> Option<[f32; 2]> {
+        let i = y * w + x;
+        if self.cell[i] == NO_CELL {
+            return None;
+        }
+        let ray = cam.ray_ground(x as f32, y as f32);
+        Some([self.depth[i] * ray[0], self.depth[i] * ray[1]])
     }
 }

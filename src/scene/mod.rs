@@ -175,10 +175,8 @@ impl Scene {
         if x >= self.width || y >= self.height {
             return None;
         }
-        let g = self.geometry();
-        let i = (y * self.width + x) as usize;
-        let (gx, gy) = (g.gx[i], g.gy[i]);
-        gx.is_finite().then_some([gx, gy])
+        self.geometry()
+            .ground_point(&self.camera, self.width as usize, x as usize, y as usize)
     }
 
     /// The ground grid distance fields are computed on.
