@@ -6,7 +6,7 @@
 //! - `depth`: optical depth in metres, `INFINITY` where unknown or above the horizon.
 //! - `slope`: degrees between the local surface normal and the vertical, from the 3-D
 //!   points of the depth map (central differences two pixels apart); 0 on the flat-ground
-//!   model and where a neighbour has no point.
+//!   model and where a neighbour has no depth measurement.
 //! - `distance_to(c)`: metres on the ground plane to the nearest ground point of class
 //!   `c`. Object classes contribute their *ground contact*: with the flat-ground model the
 //!   bottom pixel of every vertical run of mask pixels (where the object stands), with a
