@@ -131,3 +131,56 @@ fn lidar_projects_plausibly_onto_the_real_frame() {
     );
     assert!(measured > projected.len());
 }
+
+/// The same frame as a scene directory whose depth comes from the LiDAR section of the
+/// manifest: the loader's path through the scan, and ground geometry from real depth.
+#[test]
+fn a_lidar_scene_loads_with_plausible_ground() {
+    let Some(dir) = frame_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    image::GrayImage::from_pixel(960, 540, image::Luma([255]))
+        .save(tmp.path().join("terrain.png"))
+        .unwrap();
+    // The camera sits 0.74 m above the LiDAR, which is 0.40 m above the ground (measured
+    // from the scan), pitched 1° down (the calibration's Y rotation).
+    let manifest = format!(
+        "image = {:?}\n[camera]\nfx = 559.844\nfy = 559.390\ncx = 489.962\ncy = 296.303\nheight = 1.14\npitch = 1.0\n\
+         [terrain]\nmap = \"terrain.png\"\n[terrain.classes]\n0 = \"sidewalk\"\n\
+         [depth.lidar]\nscan = {:?}\nextrinsics = {:?}\n",
+        dir.join("000000.png").display().to_string(),
+        dir.join("000000.bin").display().to_string(),
+        dir.join(EXTRINSICS).display().to_string(),
+    );
+    std::fs::write(tmp.path().join("scene.toml"), manifest).unwrap();
+    let scene = synapse::scene::Scene::load(tmp.path(), None).unwrap();
+    let depth = scene.depth_map().unwrap();
+    assert!(depth.iter().filter(|d| d.is_finite()).count() > 200_000);
+    // The pavement at the bottom centre is a couple of metres ahead, on the camera's axis.
+    let bottom: Vec<[f32; 2]> = (470..510)
+        .filter_map(|x| scene.ground_point(x, 520))
+        .collect();
+    assert!(
+        bottom.len() > 20,
+        "{} ground points on row 520",
+        bottom.len()
+    );
+    let mean_x = bottom.iter().map(|p| p[0]).sum::<f32>() / bottom.len() as f32;
+    let mean_y = bottom.iter().map(|p| p[1]).sum::<f32>() / bottom.len() as f32;
+    println!("row 520, centre: ground point ≈ ({mean_x:.2}, {mean_y:.2}) m");
+    assert!(
+        (1.0..5.0).contains(&mean_x) && mean_y.abs() < 1.0,
+        "({mean_x}, {mean_y})"
+    );
+    // The pavement is nearly level. Nearest-point filling makes the LiDAR depth a staircase,
+    // so slopes from two-pixel differences are noisy (about 12° median here, against ~90°
+    // for walls): the bound checks the geometry is right, not that the field is smooth.
+    let slope = scene.feature(&synapse::scene::FeatureKey::Slope).unwrap();
+    let mut s: Vec<f32> = (440..540)
+        .flat_map(|y| (200..760).map(move |x| (x, y)))
+        .map(|(x, y)| slope[[y, x]])
+        .collect();
+    s.sort_by(f32::total_cmp);
+    let median = s[s.len() / 2];
+    println!("median pavement slope {median:.1}°");
+    assert!(median < 20.0, "median pavement slope {median}°");
+}
