@@ -33,7 +33,7 @@ use std::fmt;
 use ndarray::Array2;
 
 use super::edt::Edt;
-use super::geometry::NO_CELL;
+use super::geometry::{NO_CELL, POLAR_RANGE_BITS};
 use super::{Scene, SceneError};
 
 /// The paper's neighbourhood for `is_in_the_way`: 1 m on each side.
@@ -130,6 +130,7 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, Sc
 }
 
 /// Pixels whose ground point stands for the object's position on the ground.
+#[inline(never)] // keeps each field visible in profiles
 fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
     if scene.depth.is_some() {
         return pixels.to_vec();
@@ -144,6 +145,7 @@ fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
 }
 
 /// The class's site pixels and, for objects, its own pixels (which read 0).
+#[inline(never)] // keeps each field visible in profiles
 fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
     if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
         return (contact_pixels(scene, mask, pixels), pixels);
@@ -159,6 +161,7 @@ fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
     }
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
     let (sites, own) = class_sites(scene, class);
@@ -203,6 +206,7 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
     let mut out = vec![f32::INFINITY; n];
@@ -211,31 +215,48 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
         return out;
     };
     let g = scene.geometry();
-    let pg = g.polar_grid;
-    // Nearest contact range per bin, then a suffix minimum along each direction.
-    let mut next = vec![f32::INFINITY; pg.na * pg.nr];
-    let mut any = false;
+    let nr = g.polar_grid.nr;
+    let split = |c: u32| {
+        (
+            (c >> POLAR_RANGE_BITS) as usize,
+            (c & ((1 << POLAR_RANGE_BITS) - 1)) as usize,
+        )
+    };
+    // Range columns only for the directions the object occupies (a person spans a few of
+    // hundreds): nearest contact range per bin, then a suffix minimum along each column.
+    let mut slot_of = vec![u32::MAX; g.polar_grid.na];
+    let mut columns: Vec<f32> = Vec::new();
     for p in contact_pixels(scene, mask, pixels) {
         let c = g.polar[p as usize];
-        if c != NO_CELL {
-            let slot = &mut next[c as usize];
-            *slot = slot.min(g.range[p as usize]);
-            any = true;
+        if c == NO_CELL {
+            continue;
         }
+        let (a, r) = split(c);
+        if slot_of[a] == u32::MAX {
+            slot_of[a] = (columns.len() / nr) as u32;
+            columns.resize(columns.len() + nr, f32::INFINITY);
+        }
+        let v = &mut columns[slot_of[a] as usize * nr + r];
+        *v = v.min(g.range[p as usize]);
     }
-    if any {
-        for dir in next.chunks_exact_mut(pg.nr.max(1)) {
+    if !columns.is_empty() {
+        for column in columns.chunks_exact_mut(nr) {
             let mut best = f32::INFINITY;
-            for v in dir.iter_mut().rev() {
+            for v in column.iter_mut().rev() {
                 best = best.min(*v);
                 *v = best;
             }
         }
-        for ((o, &c), &r) in out.iter_mut().zip(&g.polar).zip(&g.range) {
-            if c != NO_CELL {
-                let ahead = next[c as usize];
+        for ((o, &c), &range) in out.iter_mut().zip(&g.polar).zip(&g.range) {
+            if c == NO_CELL {
+                continue;
+            }
+            let (a, r) = split(c);
+            let slot = slot_of[a];
+            if slot != u32::MAX {
+                let ahead = columns[slot as usize * nr + r];
                 if ahead.is_finite() {
-                    *o = (ahead - r).max(0.0);
+                    *o = (ahead - range).max(0.0);
                 }
             }
         }
@@ -246,6 +267,7 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn in_the_way(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let n = w * h;
@@ -298,6 +320,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let mut out = vec![0.0; w * h];
@@ -374,6 +397,7 @@ fn atan2_deg(y: f32, x: f32) -> f32 {
     angle.to_degrees()
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn within_parking_lines(scene: &Scene) -> Vec<f32> {
     let n = scene.len();
     let mut out = vec![0.0; n];

@@ -28,6 +28,11 @@ pub const FRONTAL_COLUMNS_PER_BIN: f32 = 4.0;
 pub const FRONTAL_RANGE_BIN_M: f32 = 0.1;
 /// Points this close to the camera's vertical (or behind it) have no azimuth.
 const MIN_FORWARD_M: f32 = 0.05;
+/// Points more than ~84° to the side have no azimuth bin; this bounds the polar grid's
+/// width whatever the camera (a point near the camera's foot can have any Y/X).
+const MAX_LATERAL_SLOPE: f32 = 10.0;
+/// A polar bin is stored as `azimuth << POLAR_RANGE_BITS | range`.
+pub const POLAR_RANGE_BITS: u32 = 16;
 
 /// An axis-aligned grid on the ground: cell `(ix, iy)` covers
 /// `[x0 + ix·cell, x0 + (ix+1)·cell) × [y0 + iy·cell, …)`, stored at `iy · nx + ix`.
@@ -61,8 +66,8 @@ impl GroundGrid {
     }
 }
 
-/// Bins of (lateral slope `Y/X`, range `√(X²+Y²)`) around the camera; bin `(a, r)` is
-/// stored at `a · nr + r` so that one viewing direction is contiguous.
+/// Bins of (lateral slope `Y/X`, range `√(X²+Y²)`) around the camera; a pixel's bin
+/// `(a, r)` is packed as `a << POLAR_RANGE_BITS | r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolarGrid {
     pub t0: f32,
@@ -79,7 +84,7 @@ pub(crate) struct Geometry {
     pub cell: Vec<u32>,
     /// Horizontal distance from the camera's foot, `INFINITY` without a ground point.
     pub range: Vec<f32>,
-    /// Polar-grid bin, `NO_CELL` without a ground point or azimuth.
+    /// Packed polar-grid bin, `NO_CELL` without a ground point or azimuth.
     pub polar: Vec<u32>,
     pub grid: GroundGrid,
     pub polar_grid: PolarGrid,
@@ -166,7 +171,7 @@ impl Geometry {
                 xmax = xmax.max(px);
                 ymin = ymin.min(py);
                 ymax = ymax.max(py);
-                if px > MIN_FORWARD_M {
+                if px > MIN_FORWARD_M && (py / px).abs() <= MAX_LATERAL_SLOPE {
                     let slope = py / px;
                     tmin = tmin.min(slope);
                     tmax = tmax.max(slope);
@@ -229,11 +234,11 @@ impl Geometry {
                     continue;
                 }
                 cell[i] = (fy as usize * grid.nx + fx as usize) as u32;
-                if px > MIN_FORWARD_M {
+                if px > MIN_FORWARD_M && (py / px).abs() <= MAX_LATERAL_SLOPE {
                     let a = ((py / px - polar_grid.t0) * inv_dt) as usize;
                     let r = (range[i] * inv_dr) as usize;
                     if a < polar_grid.na && r < polar_grid.nr {
-                        polar[i] = (a * polar_grid.nr + r) as u32;
+                        polar[i] = ((a as u32) << POLAR_RANGE_BITS) | r as u32;
                     }
                 }
             }

@@ -193,10 +193,10 @@ impl SceneParts {
             }
         }
         let max_range = self.max_range.unwrap_or(DEFAULT_MAX_RANGE_M);
-        if !(max_range.is_finite() && max_range > 0.0) {
+        if !(max_range > 0.0 && max_range <= MAX_RANGE_LIMIT_M) {
             return Err(SceneError::invalid(
                 mem,
-                format!("the range limit must be a positive number of metres, not {max_range}"),
+                format!("the range limit must be between 0 and {MAX_RANGE_LIMIT_M} metres, not {max_range}"),
             ));
         }
         let depth = self.depth.map(|mut d| {
@@ -236,6 +236,9 @@ impl SceneParts {
         })
     }
 }
+
+/// The largest accepted range limit; keeps polar range bins within their 16 bits.
+const MAX_RANGE_LIMIT_M: f32 = 1000.0;
 
 fn check_name(path: &Path, name: &str) -> Result<(), SceneError> {
     let ok = name
