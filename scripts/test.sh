@@ -19,7 +19,7 @@ if [ -n "$ORT_LIB" ]; then export ORT_DYLIB_PATH="${ORT_DYLIB_PATH:-$ORT_LIB}"; 
 cargo fmt --all -- --check
 cargo clippy --all-targets --quiet -- -D warnings
 cargo build --quiet --bins
-cargo test --quiet --all-targets --no-fail-fast
+cargo test --quiet --lib --bins --tests --examples --no-fail-fast
 cargo bench --no-run --quiet
 
 if [ -d tests/lsp ] && ls tests/lsp/test_*.py >/dev/null 2>&1; then
