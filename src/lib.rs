@@ -15,6 +15,7 @@ pub mod fsutil;
 pub mod holes;
 pub mod ir;
 pub mod load;
+pub mod perceive;
 pub mod scene;
 pub mod source;
 pub mod stdlib;

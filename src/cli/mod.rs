@@ -6,6 +6,7 @@
 
 mod check;
 mod fmt;
+mod perceive;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -38,6 +39,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Rewrite programs in the canonical layout (or, with --check, list those that differ).
     Fmt(fmt::FmtArgs),
+    /// Run ONNX perception models on a photo and write a scene directory.
+    Perceive(perceive::PerceiveArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -67,6 +70,7 @@ pub fn main() -> i32 {
     match cli.command {
         Command::Check(args) => check::run(args),
         Command::Fmt(args) => fmt::run(args),
+        Command::Perceive(args) => perceive::run(args),
     }
 }
 
