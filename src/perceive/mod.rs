@@ -272,6 +272,17 @@ fn run_model(
             }
         }
         ModelConfig::Detection(d) => {
+            if outputs.len() < 2 {
+                let names: Vec<String> = outputs.keys().map(|k| format!("`{k}`")).collect();
+                return Err(PerceiveError::model(
+                    &name,
+                    format!(
+                        "has {} output ({}); a detector gives boxes, scores and class ids (or boxes and per-class scores)",
+                        outputs.len(),
+                        names.join(", ")
+                    ),
+                ));
+            }
             let boxes = outputs::output(&name, &outputs, d.outputs.boxes.as_deref(), 0)?;
             let scores = outputs::output(&name, &outputs, d.outputs.scores.as_deref(), 1)?;
             let classes = if d.outputs.classes.is_some() || outputs.len() > 2 {

@@ -100,19 +100,22 @@ pub fn plan_input(
         Layout::Nchw => (shape[1], shape[2], shape[3]),
         Layout::Nhwc => (shape[3], shape[1], shape[2]),
     };
-    if c != 3 && c >= 0 {
-        let hint = if matches!(
-            (cfg.layout, shape[1], shape[3]),
-            (Layout::Nchw, _, 3) | (Layout::Nhwc, 3, _)
-        ) {
-            " (the other layout fits: change `input.layout`)"
+    // The channel axis of the other layout holding exactly 3 while ours does not is the
+    // telltale of a layout mix-up (ours may be dynamic, e.g. a symbolic width).
+    let other_is_rgb = match cfg.layout {
+        Layout::Nchw => shape[3] == 3 && shape[1] != 3,
+        Layout::Nhwc => shape[1] == 3 && shape[3] != 3,
+    };
+    if (c != 3 && c >= 0) || other_is_rgb {
+        let hint = if other_is_rgb {
+            "; the other layout fits: change `input.layout`"
         } else {
             ""
         };
         return Err(PerceiveError::model(
             model,
             format!(
-                "input `{name}` has shape {shape:?}, which has {c} channels in {} layout, not 3{hint}",
+                "input `{name}` has shape {shape:?}, which in {} layout does not have 3 colour channels{hint}",
                 layout_name(cfg.layout)
             ),
         ));
