@@ -25,6 +25,12 @@ pub trait FeatureSource {
     /// The value the `terrain` field uses for a terrain class; `None` when the scene does
     /// not know the class (no pixel can then be on it).
     fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32>;
+    /// A one-location source (a feature-vector demonstration) may know a feature more
+    /// precisely than `f32`; learning uses it so thresholds next to a data point are
+    /// decided as the data says.
+    fn exact(&self, _feature: &FeatureRef) -> Option<f64> {
+        None
+    }
 }
 
 /// A label per pixel, row-major, indices into `labels`.
@@ -280,6 +286,49 @@ fn arith(op: ArithOp, a: &Value, b: &Value, n: usize) -> Value {
     match (a, b) {
         (Numeric::Scalar(x), Numeric::Scalar(y)) => Value::Scalar(f(x, y) as f64),
         (a, b) => Value::Owned((0..n).map(|i| f(a.at(i), b.at(i))).collect()),
+    }
+}
+
+/// A loaded scene provides the builtin features through its (lazily computed, cached)
+/// feature fields.
+impl FeatureSource for crate::scene::Scene {
+    fn shape(&self) -> (usize, usize) {
+        (self.height() as usize, self.width() as usize)
+    }
+
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        let key = crate::scene::FeatureKey::parse(&feature.to_string()).ok_or_else(|| {
+            Diagnostic::error(
+                codes::UNSUPPORTED_FEATURE,
+                format!("scenes do not provide the builtin feature `{feature}`"),
+            )
+            .with_hint(
+                "declare only the builtins of the standard library, or compute it into a scene map",
+            )
+        })?;
+        self.feature(&key).map_err(Diagnostic::from)
+    }
+
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        match kind {
+            ClassKind::Terrain => self.terrain_id(name).map(f32::from),
+            ClassKind::Object => None,
+        }
+    }
+}
+
+impl<T: FeatureSource + ?Sized> FeatureSource for Arc<T> {
+    fn shape(&self) -> (usize, usize) {
+        (**self).shape()
+    }
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        (**self).field(feature)
+    }
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        (**self).class_value(kind, name)
+    }
+    fn exact(&self, feature: &FeatureRef) -> Option<f64> {
+        (**self).exact(feature)
     }
 }
 
