@@ -21,6 +21,13 @@ pub enum InputTensor {
     U8(Tensor<u8>),
 }
 
+/// The input's values before they become an ONNX Runtime tensor.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Encoded {
+    F32(Vec<f32>),
+    U8(Vec<u8>),
+}
+
 /// The input's name and the tensor's size after checking the model's declaration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputPlan {
@@ -171,12 +178,25 @@ pub fn plan_input(
     })
 }
 
-/// Resizes and encodes the image.
+/// Resizes and encodes the image as an ONNX Runtime tensor.
 pub fn make_input(
     image: &RgbImage,
     cfg: &InputConfig,
     plan: &InputPlan,
 ) -> Result<(InputTensor, Frame), PerceiveError> {
+    let (encoded, shape, frame) = encode(image, cfg, plan);
+    let err = |e: ort::Error| {
+        PerceiveError::model(&plan.name, format!("cannot build the input tensor: {e}"))
+    };
+    let tensor = match encoded {
+        Encoded::F32(data) => InputTensor::F32(Tensor::from_array((shape, data)).map_err(err)?),
+        Encoded::U8(data) => InputTensor::U8(Tensor::from_array((shape, data)).map_err(err)?),
+    };
+    Ok((tensor, frame))
+}
+
+/// Resizes and encodes the image: the values, the tensor's shape and the frame.
+pub fn encode(image: &RgbImage, cfg: &InputConfig, plan: &InputPlan) -> (Encoded, Vec<i64>, Frame) {
     let (iw, ih) = image.dimensions();
     let (tw, th) = (plan.width, plan.height);
     let frame = match cfg.resize {
@@ -210,8 +230,7 @@ pub fn make_input(
             Layout::Nhwc => p * 3 + c,
         }
     };
-    let err = |e: ort::Error| PerceiveError::model("input", e.to_string());
-    let tensor = match cfg.dtype {
+    let encoded = match cfg.dtype {
         DType::F32 => {
             let mut data = vec![0.0f32; 3 * n];
             let enc: [(f32, f32); 3] =
@@ -230,7 +249,7 @@ pub fn make_input(
                     data[index(x + x0, y + y0, c)] = px.0[channel(c)] as f32 * mul + off;
                 }
             }
-            InputTensor::F32(Tensor::from_array((shape(cfg.layout), data)).map_err(err)?)
+            Encoded::F32(data)
         }
         DType::U8 => {
             let mut data = vec![0u8; 3 * n];
@@ -239,10 +258,10 @@ pub fn make_input(
                     data[index(x + x0, y + y0, c)] = px.0[channel(c)];
                 }
             }
-            InputTensor::U8(Tensor::from_array((shape(cfg.layout), data)).map_err(err)?)
+            Encoded::U8(data)
         }
     };
-    Ok((tensor, frame))
+    (encoded, shape(cfg.layout), frame)
 }
 
 fn dtype_name(d: DType) -> &'static str {
@@ -256,5 +275,67 @@ fn layout_name(l: Layout) -> &'static str {
     match l {
         Layout::Nchw => "NCHW",
         Layout::Nhwc => "NHWC",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgb;
+
+    fn plan(w: u32, h: u32) -> InputPlan {
+        InputPlan {
+            name: "x".into(),
+            width: w,
+            height: h,
+        }
+    }
+
+    #[test]
+    fn f32_nchw_normalised() {
+        let img = RgbImage::from_pixel(2, 1, Rgb([255, 0, 51]));
+        let cfg = InputConfig {
+            mean: [0.5, 0.0, 0.0],
+            std: [0.5, 1.0, 0.1],
+            ..Default::default()
+        };
+        let (enc, shape, _) = encode(&img, &cfg, &plan(2, 1));
+        assert_eq!(shape, vec![1, 3, 1, 2]);
+        let Encoded::F32(v) = enc else { panic!() };
+        let want = [1.0, 1.0, 0.0, 0.0, 2.0, 2.0];
+        assert!(
+            v.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-5),
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn u8_nhwc_bgr() {
+        let img = RgbImage::from_pixel(1, 1, Rgb([1, 2, 3]));
+        let cfg = InputConfig {
+            dtype: DType::U8,
+            layout: Layout::Nhwc,
+            channels: ChannelOrder::Bgr,
+            ..Default::default()
+        };
+        let (enc, shape, _) = encode(&img, &cfg, &plan(1, 1));
+        assert_eq!(shape, vec![1, 1, 1, 3]);
+        assert_eq!(enc, Encoded::U8(vec![3, 2, 1]));
+    }
+
+    #[test]
+    fn letterbox_pads_with_encoded_black() {
+        let img = RgbImage::from_pixel(4, 2, Rgb([255, 255, 255]));
+        let cfg = InputConfig {
+            resize: ResizeMode::Letterbox,
+            mean: [0.5; 3],
+            ..Default::default()
+        };
+        let (enc, _, frame) = encode(&img, &cfg, &plan(4, 4));
+        assert_eq!(frame.content, [0.0, 1.0, 4.0, 2.0]);
+        let Encoded::F32(v) = enc else { panic!() };
+        // Channel 0: row 0 and row 3 are padding (black → −0.5), rows 1–2 white (0.5).
+        let rows: Vec<f32> = (0..4).map(|y| v[y * 4]).collect();
+        assert_eq!(rows, vec![-0.5, 0.5, 0.5, -0.5]);
     }
 }
