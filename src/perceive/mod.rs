@@ -8,10 +8,8 @@
 //! Pipeline per model: [`preprocess`] (resize, layout, dtype, normalisation, checked
 //! against the model's declared input) → ONNX Runtime → [`outputs`] (any numeric tensor as
 //! `f32`) → [`segmentation`] / [`detection`] / [`depth`] (back to image pixels through the
-//! [`frame::Frame`] of the resize). Combination rules: a pixel's terrain is the first
-//! segmentation model's (in file order) that maps its class to a terrain, else unknown
-//! (id 255); an object's mask is the union over every model that reports it; terrain ids
-//! are 1, 2, … in order of first mention.
+//! [`frame::Frame`] of the resize) → [`merge`] (several models into one scene's maps).
+//! Terrain ids are 1, 2, … in order of first mention; 255 is unknown terrain.
 //!
 //! Invariants: nothing here panics on a bad model, config or library (the library is
 //! loaded under `catch_unwind`, see [`runtime`]); every class name in the output is one
@@ -23,6 +21,7 @@ pub mod depth;
 pub mod detection;
 mod error;
 pub mod frame;
+pub mod merge;
 pub mod outputs;
 pub mod preprocess;
 pub mod runtime;
@@ -33,6 +32,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
+use merge::Merged;
 use ort::session::{Session, SessionOutputs};
 
 use crate::scene::{Scene, SceneParts};
@@ -155,20 +155,11 @@ impl Perceiver {
         }
         let n = w as usize * h as usize;
         let cam = camera::resolve(&self.camera.overridden_by(camera), w, h);
-        let mut terrain = vec![UNKNOWN_TERRAIN; n];
-        let mut objects: BTreeMap<String, Vec<bool>> = BTreeMap::new();
-        let mut depth = None;
+        let mut merged = Merged::new(n);
         let mut timings = Vec::new();
         for m in &mut self.models {
             let start = Instant::now();
-            let inference = run_model(
-                m,
-                &image,
-                &self.terrain_ids,
-                &mut terrain,
-                &mut objects,
-                &mut depth,
-            )?;
+            let inference = run_model(m, &image, &self.terrain_ids, &mut merged)?;
             timings.push(ModelTiming {
                 model: m.name.clone(),
                 kind: m.config.kind(),
@@ -177,15 +168,15 @@ impl Perceiver {
             });
         }
         let mut parts = SceneParts::new(image, cam.intrinsics, cam.pose);
-        parts.terrain = terrain;
+        parts.terrain = merged.terrain;
         parts.terrain_classes = self
             .terrain_ids
             .iter()
             .map(|(name, id)| (*id, name.clone()))
             .collect();
         parts.unknown_terrain_ids = Some(vec![0, UNKNOWN_TERRAIN]);
-        parts.objects = objects;
-        parts.depth = depth;
+        parts.objects = merged.objects;
+        parts.depth = merged.depth;
         parts.max_range = cam.max_range;
         Ok(Perception {
             parts,
@@ -200,9 +191,7 @@ fn run_model(
     m: &mut LoadedModel,
     image: &RgbImage,
     terrain_ids: &BTreeMap<String, u8>,
-    terrain: &mut [u8],
-    objects: &mut BTreeMap<String, Vec<bool>>,
-    depth: &mut Option<Vec<f32>>,
+    merged: &mut Merged,
 ) -> Result<Duration, PerceiveError> {
     let (w, h) = image.dimensions();
     let name = m.name.clone();
@@ -229,47 +218,22 @@ fn run_model(
         ModelConfig::Segmentation(s) => {
             let out = outputs::output(&name, &outputs, s.output.as_deref(), 0)?;
             let map = segmentation::class_map(&name, &out, s.output_layout, &frame)?;
-            let index = |k: &String| k.parse::<u32>().unwrap_or(u32::MAX);
             if let Some(nc) = map.num_classes {
-                if let Some(k) = s
-                    .terrains
-                    .keys()
-                    .chain(s.objects.keys())
-                    .map(index)
-                    .find(|&k| k as usize >= nc)
+                let mapped = s.terrains.keys().chain(s.objects.keys());
+                if let Some(k) = mapped
+                    .filter_map(|k| k.parse::<usize>().ok())
+                    .find(|&k| k >= nc)
                 {
                     return Err(PerceiveError::model(
                         &name,
-                        format!("perception.toml maps class index {k} but the model gives {nc} classes (0..{})", nc - 1),
+                        format!(
+                            "perception.toml maps class index {k} but the model gives {nc} classes (0..{})",
+                            nc - 1
+                        ),
                     ));
                 }
             }
-            let mut lut = vec![
-                UNKNOWN_TERRAIN;
-                map.num_classes.unwrap_or(0).max(
-                    1 + s.terrains.keys().map(index).max().unwrap_or(0) as usize
-                )
-            ];
-            for (k, t) in &s.terrains {
-                if let (Some(slot), Some(id)) = (lut.get_mut(index(k) as usize), terrain_ids.get(t))
-                {
-                    *slot = *id;
-                }
-            }
-            for (px, &c) in terrain.iter_mut().zip(&map.classes) {
-                if *px == UNKNOWN_TERRAIN {
-                    *px = lut.get(c as usize).copied().unwrap_or(UNKNOWN_TERRAIN);
-                }
-            }
-            for (k, object) in &s.objects {
-                let k = index(k);
-                let mask = objects
-                    .entry(object.clone())
-                    .or_insert_with(|| vec![false; terrain.len()]);
-                for (m, &c) in mask.iter_mut().zip(&map.classes) {
-                    *m |= c == k;
-                }
-            }
+            merged.add_segmentation(s, &map, terrain_ids);
         }
         ModelConfig::Detection(d) => {
             if outputs.len() < 2 {
@@ -297,17 +261,12 @@ fn run_model(
             };
             let dets = detection::detections(&name, d, &boxes, &scores, classes.as_ref(), &frame)?;
             for (object, mask) in detection::masks(d, &dets, w, h) {
-                match objects.get_mut(&object) {
-                    Some(old) => old.iter_mut().zip(mask).for_each(|(a, b)| *a |= b),
-                    None => {
-                        objects.insert(object, mask);
-                    }
-                }
+                merged.add_object(&object, mask);
             }
         }
         ModelConfig::Depth(d) => {
             let out = outputs::output(&name, &outputs, d.output.as_deref(), 0)?;
-            *depth = Some(depth::depth_map(&name, d, &out, &frame)?);
+            merged.depth = Some(depth::depth_map(&name, d, &out, &frame)?);
         }
     }
     Ok(inference)
