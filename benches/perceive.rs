@@ -12,6 +12,8 @@ use std::process::Command;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use image::RgbImage;
+use synapse::perceive::config::InputConfig;
+use synapse::perceive::preprocess::{encode as encode_input, InputPlan};
 use synapse::perceive::{CameraConfig, Perceiver, PerceptionConfig};
 
 fn library() -> Option<PathBuf> {
@@ -77,6 +79,28 @@ fn configs() -> Vec<(&'static str, String)> {
     ]
 }
 
+/// The input encoding alone (resize, normalise, lay out), which needs no ONNX Runtime.
+fn encode(c: &mut Criterion) {
+    let image = photo();
+    let mut group = c.benchmark_group("encode 960x540");
+    for (w, h) in [(512, 512), (800, 800), (518, 518)] {
+        let cfg = InputConfig {
+            mean: [0.485, 0.456, 0.406],
+            std: [0.229, 0.224, 0.225],
+            ..Default::default()
+        };
+        let plan = InputPlan {
+            name: "x".into(),
+            width: w,
+            height: h,
+        };
+        group.bench_function(format!("to {w}x{h} f32 NCHW"), |b| {
+            b.iter(|| encode_input(&image, &cfg, &plan))
+        });
+    }
+    group.finish();
+}
+
 fn perceive(c: &mut Criterion) {
     let Some(lib) = library() else {
         eprintln!("perceive bench: ONNX Runtime not found (pip install onnxruntime==1.31.1, or set ORT_DYLIB_PATH); nothing measured");
@@ -114,5 +138,5 @@ fn perceive(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, perceive);
+criterion_group!(benches, encode, perceive);
 criterion_main!(benches);

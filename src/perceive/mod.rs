@@ -24,6 +24,7 @@ pub mod frame;
 pub mod merge;
 pub mod outputs;
 pub mod preprocess;
+pub mod resample;
 pub mod runtime;
 pub mod segmentation;
 

@@ -6,13 +6,13 @@
 //! maps output pixels back onto the image. A size, dtype or channel count that contradicts
 //! the model is an error here, before ONNX Runtime sees the tensor.
 
-use image::imageops::{self, FilterType};
 use image::RgbImage;
 use ort::session::Session;
 use ort::value::{Tensor, TensorElementType, ValueType};
 
 use super::config::{ChannelOrder, DType, InputConfig, Layout, ResizeMode};
 use super::frame::Frame;
+use super::resample;
 use super::PerceiveError;
 
 /// A ready input.
@@ -204,13 +204,7 @@ pub fn encode(image: &RgbImage, cfg: &InputConfig, plan: &InputPlan) -> (Encoded
         ResizeMode::Stretch | ResizeMode::None => Frame::stretch(iw, ih, tw, th),
     };
     let [x0, y0, cw, ch] = frame.content_pixels();
-    let resized;
-    let content: &RgbImage = if (cw, ch) == (iw, ih) {
-        image
-    } else {
-        resized = imageops::resize(image, cw, ch, FilterType::Triangle);
-        &resized
-    };
+    let content = resample::resize_rgb(image, cw, ch);
     let n = tw as usize * th as usize;
     let channel = |c: usize| match cfg.channels {
         ChannelOrder::Rgb => c,
@@ -244,18 +238,20 @@ pub fn encode(image: &RgbImage, cfg: &InputConfig, plan: &InputPlan) -> (Encoded
                     }
                 }
             }
-            for (x, y, px) in content.enumerate_pixels() {
+            for (i, px) in content.chunks_exact(3).enumerate() {
+                let (x, y) = (i as u32 % cw, i as u32 / cw);
                 for (c, (mul, off)) in enc.iter().enumerate() {
-                    data[index(x + x0, y + y0, c)] = px.0[channel(c)] as f32 * mul + off;
+                    data[index(x + x0, y + y0, c)] = px[channel(c)] * mul + off;
                 }
             }
             Encoded::F32(data)
         }
         DType::U8 => {
             let mut data = vec![0u8; 3 * n];
-            for (x, y, px) in content.enumerate_pixels() {
+            for (i, px) in content.chunks_exact(3).enumerate() {
+                let (x, y) = (i as u32 % cw, i as u32 / cw);
                 for c in 0..3 {
-                    data[index(x + x0, y + y0, c)] = px.0[channel(c)];
+                    data[index(x + x0, y + y0, c)] = px[channel(c)].round().clamp(0.0, 255.0) as u8;
                 }
             }
             Encoded::U8(data)
