@@ -191,3 +191,38 @@ fn missing_required_flags_is_a_usage_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr_of(&out).contains("--models"));
 }
+
+#[test]
+fn perceive_then_run() {
+    let Some(lib) = ort_library() else { return };
+    let body = format!(
+        "[camera]\nheight = 1.2\npitch_deg = 20\nhfov_deg = 70\n\n{}\n[[model]]\nkind = \"detection\"\nfile = \"{}\"\ninput = {{ width = 64, height = 64 }}\n[model.classes.person]\nid = 0\nscore_threshold = 0.2\n",
+        segmentation_body(),
+        model("det.onnx")
+    );
+    let case = Case::new(&body);
+    let out = case.cmd(Some(&lib)).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    std::fs::write(
+        case.path("stop.syn"),
+        "domain {\n    objects  person, wall\n    terrains road, grass\n}\npreference stop -> {good, bad} {\n    good when is_on(road) and is_far_away_from(person, 0.2 m)\n    bad  otherwise\n}\n",
+    )
+    .unwrap();
+    let out = Command::cargo_bin("synapse")
+        .unwrap()
+        .current_dir(case.dir.path())
+        .args(["run", "stop.syn", "--scene", "scene", "-o", "labels.png"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    // Label k is stored as k + 1: good = 1, bad = 2.
+    let labels = image::open(case.path("labels.png")).unwrap().to_luma8();
+    assert_eq!(labels.dimensions(), (96, 64));
+    assert_eq!(
+        labels.get_pixel(10, 40).0[0],
+        1,
+        "road away from the person"
+    );
+    assert_eq!(labels.get_pixel(30, 50).0[0], 2, "inside the person's box");
+    assert_eq!(labels.get_pixel(60, 50).0[0], 2, "grass");
+}
