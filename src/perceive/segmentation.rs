@@ -26,7 +26,7 @@ pub fn class_map(
 ) -> Result<ClassMap, PerceiveError> {
     if out.integer {
         let s = out.squeezed(2);
-        if s.len() != 2 {
+        if s.len() != 2 || s.contains(&0) {
             return Err(PerceiveError::model(
                 model,
                 format!(
@@ -159,6 +159,18 @@ mod tests {
         let f = Frame::stretch(4, 1, 2, 1);
         let m = class_map("m", &out, Layout::Nchw, &f).unwrap();
         assert_eq!(m.classes, vec![3, 3, 7, 7]);
+    }
+
+    #[test]
+    fn empty_id_map_is_an_error() {
+        let out = OutputArray {
+            name: "ids".into(),
+            shape: vec![1, 0, 4],
+            data: vec![],
+            integer: true,
+        };
+        let f = Frame::stretch(2, 1, 2, 1);
+        assert!(class_map("m", &out, Layout::Nchw, &f).is_err());
     }
 
     #[test]
