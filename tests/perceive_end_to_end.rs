@@ -276,3 +276,76 @@ fn all_kinds_together_feed_the_feature_fields() {
     assert_eq!(t.dim(), (64, 96));
     assert!(Path::new(&dir.path().join("scene/scene.toml")).is_file());
 }
+
+#[test]
+fn relative_depth_fitted_to_the_ground() {
+    use synapse::scene::{Camera, Intrinsics, Pose};
+    // The camera the scene will have (hfov 60° on 64 px: fx = 32 / tan 30°).
+    let (w, h) = (64u32, 48u32);
+    let fx = 32.0 / 30f32.to_radians().tan();
+    let camera = Camera::new(
+        Intrinsics {
+            fx,
+            fy: fx,
+            cx: 31.5,
+            cy: 23.5,
+        },
+        Pose {
+            height: 1.5,
+            pitch_deg: 15.0,
+            roll_deg: 0.0,
+        },
+    );
+    // Green ground whose red channel makes the depth model say half the true optical
+    // depth (1 + 9·red/255 = t/2), for ground 2–12 m away; blue (unmapped terrain)
+    // elsewhere, which the fit ignores.
+    let truth = |x: u32, y: u32| {
+        camera
+            .ground_hit(x as f32, y as f32)
+            .map(|g| g[2])
+            .filter(|t| (2.0..=12.0).contains(t))
+    };
+    let image = RgbImage::from_fn(w, h, |x, y| match truth(x, y) {
+        Some(t) => image::Rgb([((t / 2.0 - 1.0) * 255.0 / 9.0).round() as u8, 220, 0]),
+        None => BLUE,
+    });
+    let body = format!(
+        r#"
+[camera]
+height = 1.5
+pitch_deg = 15
+hfov_deg = 60
+
+[[model]]
+kind = "segmentation"
+file = "{}"
+input = {{ dtype = "u8", layout = "nhwc", resize = "none" }}
+terrains = {{ 1 = "grass" }}
+
+[[model]]
+kind = "depth"
+file = "{}"
+input = {{ resize = "none" }}
+values = "relative"
+fit = "ground"
+"#,
+        model("seg_u8_nhwc.onnx"),
+        model("depth.onnx")
+    );
+    let Some((scene, _dir)) = perceive(&body, image) else {
+        return;
+    };
+    let depth = scene.depth_map().unwrap();
+    let mut checked = 0;
+    for y in 0..h {
+        for x in 0..w {
+            if let Some(t) = truth(x, y) {
+                let d = depth[(y * w + x) as usize];
+                // Red is quantised to 1/255 of 18 m (≈ 7 cm), plus the mm of depth.png.
+                assert!((d - t).abs() < 0.08, "pixel {x},{y}: {d} vs {t}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500, "{checked}");
+}

@@ -173,6 +173,10 @@ fn config_errors_name_the_problem() {
             "set `scale`",
         ),
         (
+            "[[model]]\nkind = \"depth\"\nfile = \"a.onnx\"\nfit = \"ground\"\nscale = 2.0\n",
+            "remove them",
+        ),
+        (
             "[[model]]\nkind = \"depth\"\nfile = \"a.onnx\"\n[[model]]\nkind = \"depth\"\nfile = \"b.onnx\"\n",
             "more than one depth model",
         ),

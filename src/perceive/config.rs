@@ -256,9 +256,9 @@ pub enum DepthValues {
     /// Metres: `depth = scale · v + shift`.
     #[default]
     Metric,
-    /// Depth up to an unknown scale (needs `scale`): `depth = scale · v + shift`.
+    /// Depth up to an unknown scale (needs `scale`, or `fit`): `depth = scale · v + shift`.
     Relative,
-    /// Inverse depth, as relative Depth Anything exports give (needs `scale`):
+    /// Inverse depth, as relative Depth Anything exports give (needs `scale`, or `fit`):
     /// `depth = 1 / (scale · v + shift)`.
     Disparity,
 }
@@ -277,6 +277,17 @@ pub struct DepthConfig {
     pub scale: Option<f32>,
     #[serde(default)]
     pub shift: f32,
+    /// Find `scale` and `shift` per image instead of configuring them.
+    pub fit: Option<DepthFit>,
+}
+
+/// How a depth model's scale and shift are found per image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DepthFit {
+    /// Least squares against the flat-ground depth the camera predicts, over pixels with a
+    /// known terrain (or every pixel below the horizon when no model gives terrain).
+    Ground,
 }
 
 impl ModelConfig {
@@ -446,10 +457,15 @@ impl PerceptionConfig {
                     }
                 }
                 ModelConfig::Depth(d) => {
-                    let needs_scale = d.values != DepthValues::Metric;
+                    if d.fit.is_some() && (d.scale.is_some() || d.shift != 0.0) {
+                        return Err(err(format!(
+                            "depth model `{name}`: `fit = \"ground\"` finds `scale` and `shift` itself; remove them"
+                        )));
+                    }
+                    let needs_scale = d.values != DepthValues::Metric && d.fit.is_none();
                     if needs_scale && d.scale.is_none() {
                         return Err(err(format!(
-                            "depth model `{name}` gives {} depth: set `scale` (and `shift`) to turn it into metres",
+                            "depth model `{name}` gives {} depth: set `scale` (and `shift`) to turn it into metres, or `fit = \"ground\"`",
                             if d.values == DepthValues::Relative { "relative" } else { "inverse (disparity)" }
                         )));
                     }

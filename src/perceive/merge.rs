@@ -8,9 +8,10 @@
 
 use std::collections::BTreeMap;
 
-use super::config::SegmentationConfig;
+use super::config::{DepthValues, SegmentationConfig};
 use super::segmentation::ClassMap;
 use super::UNKNOWN_TERRAIN;
+use crate::scene::Camera;
 
 /// The scene's maps so far.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +19,17 @@ pub struct Merged {
     pub terrain: Vec<u8>,
     pub objects: BTreeMap<String, Vec<bool>>,
     pub depth: Option<Vec<f32>>,
+    /// A depth model's output waiting to be fitted to the ground once every model has run
+    /// (the fit uses the terrain, which a later model may give).
+    pub pending_fit: Option<PendingFit>,
+}
+
+/// Raw depth output (model units, per image pixel) to fit with [`super::depth::fit`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PendingFit {
+    pub model: String,
+    pub values: DepthValues,
+    pub raw: Vec<f32>,
 }
 
 impl Merged {
@@ -27,6 +39,7 @@ impl Merged {
             terrain: vec![UNKNOWN_TERRAIN; n],
             objects: BTreeMap::new(),
             depth: None,
+            pending_fit: None,
         }
     }
 
@@ -57,6 +70,26 @@ impl Merged {
             let mask: Vec<bool> = map.classes.iter().map(|&c| c == k).collect();
             self.add_object(object, mask);
         }
+    }
+
+    /// Usable ground per pixel for a depth fit: the flat-ground optical depth where the
+    /// pixel has a known terrain and no object (every non-object pixel when no model
+    /// gives terrain), within `max_range`.
+    pub fn ground_depths(&self, camera: &Camera, width: u32, max_range: f32) -> Vec<Option<f32>> {
+        let any_terrain = self.terrain.iter().any(|&t| t != UNKNOWN_TERRAIN);
+        (0..self.terrain.len())
+            .map(|i| {
+                if any_terrain && self.terrain[i] == UNKNOWN_TERRAIN {
+                    return None;
+                }
+                if self.objects.values().any(|m| m[i]) {
+                    return None;
+                }
+                let (u, v) = ((i as u32 % width) as f32, (i as u32 / width) as f32);
+                let [x, y, depth] = camera.ground_hit(u, v)?;
+                (x.hypot(y) <= max_range).then_some(depth)
+            })
+            .collect()
     }
 
     /// Joins `mask` into the object's mask (declaring the object if it is new).

@@ -36,7 +36,7 @@ use image::RgbImage;
 use merge::Merged;
 use ort::session::{Session, SessionOutputs};
 
-use crate::scene::{Scene, SceneParts};
+use crate::scene::{Camera, Scene, SceneParts, DEFAULT_MAX_RANGE_M};
 
 pub use camera::ResolvedCamera;
 pub use config::{CameraConfig, ModelConfig, PerceptionConfig};
@@ -168,6 +168,13 @@ impl Perceiver {
                 total: start.elapsed(),
             });
         }
+        if let Some(p) = merged.pending_fit.take() {
+            let camera = Camera::new(cam.intrinsics, cam.pose);
+            let range = cam.max_range.unwrap_or(DEFAULT_MAX_RANGE_M);
+            let ground = merged.ground_depths(&camera, w, range);
+            let (scale, shift) = depth::fit(&p.model, p.values, &p.raw, &ground)?;
+            merged.depth = Some(depth::to_metres(p.values, &p.raw, scale, shift));
+        }
         let mut parts = SceneParts::new(image, cam.intrinsics, cam.pose);
         parts.terrain = merged.terrain;
         parts.terrain_classes = self
@@ -267,7 +274,17 @@ fn run_model(
         }
         ModelConfig::Depth(d) => {
             let out = outputs::output(&name, &outputs, d.output.as_deref(), 0)?;
-            merged.depth = Some(depth::depth_map(&name, d, &out, &frame)?);
+            let raw = depth::sample(&name, &out, &frame)?;
+            if d.fit.is_some() {
+                merged.pending_fit = Some(merge::PendingFit {
+                    model: name.clone(),
+                    values: d.values,
+                    raw,
+                });
+            } else {
+                let scale = d.scale.unwrap_or(1.0);
+                merged.depth = Some(depth::to_metres(d.values, &raw, scale, d.shift));
+            }
         }
     }
     Ok(inference)
