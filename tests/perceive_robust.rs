@@ -50,6 +50,7 @@ proptest! {
             values: Default::default(),
             scale: None,
             shift: 0.0,
+            fit: None,
         };
         if let Ok(d) = depth::depth_map("m", &cfg, &output(s, fill, false), &f) {
             prop_assert_eq!(d.len(), (f.image_w * f.image_h) as usize);
