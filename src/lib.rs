@@ -22,6 +22,7 @@ pub mod load;
 pub mod lsp;
 pub mod nl;
 pub mod partial;
+pub mod perceive;
 pub mod render;
 pub mod scene;
 pub mod scenegen;

@@ -11,6 +11,7 @@ mod fmt;
 mod import_ssr;
 mod learn;
 mod lsp;
+mod perceive;
 mod run;
 mod scenes;
 mod sketch;
@@ -60,6 +61,8 @@ pub enum Command {
     ImportSsr(import_ssr::ImportSsrArgs),
     /// Run the language server on stdin/stdout (for editors).
     Lsp(lsp::LspArgs),
+    /// Run ONNX perception models on a photo and write a scene directory.
+    Perceive(perceive::PerceiveArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -96,6 +99,7 @@ pub fn main() -> i32 {
         Command::ImportSsr(args) => import_ssr::run(args),
         Command::Lsp(args) => lsp::run(args),
         Command::Sketch(args) => sketch::run(args),
+        Command::Perceive(args) => perceive::run(args),
     }
 }
 
