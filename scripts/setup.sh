@@ -18,7 +18,7 @@ if [ -n "$need_apt" ]; then
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $need_apt >/dev/null
 fi
 
-python3 -m pip install -q --disable-pip-version-check -r tests/requirements.txt
+python3 -m pip install -q --disable-pip-version-check --root-user-action=ignore -r tests/requirements.txt
 
 if command -v npm >/dev/null 2>&1 && [ -f editors/vscode/package-lock.json ]; then
     (cd editors/vscode && npm ci --silent --no-audit --no-fund >/dev/null)
