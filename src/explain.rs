@@ -170,16 +170,14 @@ impl PixelExplanation {
                 )),
                 Some(c) => {
                     let why: Vec<String> = c.deciding().iter().map(|a| a.prose()).collect();
-                    let why = if why.is_empty() {
-                        c.text.to_string()
-                    } else {
-                        why.join(" and ")
+                    let verb = if rule.holds { "applies" } else { "failed" };
+                    let why = match why.len() {
+                        0 => format!(" {}", c.text),
+                        1 | 2 => format!(" {}", why.join(" and ")),
+                        // Many reasons read better one per line.
+                        _ => format!("\n      - {}", why.join("\n      - ")),
                     };
-                    if rule.holds {
-                        reasons.push(format!("rule {} ({label}) applies: {why}", rule.number));
-                    } else {
-                        reasons.push(format!("rule {} ({label}) failed: {why}", rule.number));
-                    }
+                    reasons.push(format!("rule {} ({label}) {verb}:{why}", rule.number));
                 }
             }
         }
@@ -286,10 +284,21 @@ struct Tracer<'a> {
     scene: &'a dyn FeatureSource,
     holes: &'a [Option<f64>],
     pixel: usize,
+    /// Fields already fetched from the scene: maps trace every pixel, and asking the
+    /// scene each time (a lock and a hash lookup) would dominate.
+    fields: &'a FieldCache,
+    /// Source text of sub-expressions, for prose; maps of every pixel do without it.
+    want_text: bool,
 }
+
+type FieldCache =
+    std::cell::RefCell<std::collections::HashMap<FeatureRef, std::sync::Arc<ndarray::Array2<f32>>>>;
 
 impl Tracer<'_> {
     fn text(&self, e: &TExpr) -> String {
+        if !self.want_text {
+            return String::new();
+        }
         let t = self.sources.text(e.origin.file);
         t.get(e.origin.span.clone())
             .unwrap_or("")
@@ -302,7 +311,15 @@ impl Tracer<'_> {
         if let Some(v) = self.scene.exact(f) {
             return Ok(v);
         }
-        let field = self.scene.field(f)?;
+        let cached = self.fields.borrow().get(f).cloned();
+        let field = match cached {
+            Some(field) => field,
+            None => {
+                let field = self.scene.field(f)?;
+                self.fields.borrow_mut().insert(f.clone(), field.clone());
+                field
+            }
+        };
         field
             .as_slice()
             .and_then(|s| s.get(self.pixel).copied())
@@ -616,6 +633,8 @@ fn explain_index(
     scene: &dyn FeatureSource,
     holes: &[Option<f64>],
     pixel: usize,
+    fields: &FieldCache,
+    want_text: bool,
 ) -> Result<(Option<String>, Vec<RuleTrace>), Diagnostic> {
     let p = &program.preferences[pref];
     let tracer = Tracer {
@@ -624,6 +643,8 @@ fn explain_index(
         scene,
         holes,
         pixel,
+        fields,
+        want_text,
     };
     let mut rules = Vec::new();
     for (i, rule) in p.rules.iter().enumerate() {
@@ -685,6 +706,7 @@ pub fn explain_pixel(
             format!("pixel ({x}, {y}) is outside the {w}×{h} scene"),
         ));
     }
+    let fields = FieldCache::default();
     let (label, rules) = explain_index(
         program,
         sources,
@@ -692,6 +714,8 @@ pub fn explain_pixel(
         scene,
         holes,
         y as usize * w + x as usize,
+        &fields,
+        true,
     )?;
     Ok(PixelExplanation {
         x,
@@ -714,8 +738,10 @@ pub fn decision_maps(
     let (h, w) = scene.shape();
     let mut rules = vec![0u8; h * w];
     let mut margins = vec![f32::INFINITY; h * w];
+    let fields = FieldCache::default();
     for pixel in 0..h * w {
-        let (_, trace) = explain_index(program, sources, pref, scene, holes, pixel)?;
+        let (_, trace) =
+            explain_index(program, sources, pref, scene, holes, pixel, &fields, false)?;
         let decided = trace.iter().find(|r| r.holds);
         rules[pixel] = decided.map(|r| r.number.min(254) as u8).unwrap_or(0);
         // The pixel flips when any deciding atom of any rule tried flips.

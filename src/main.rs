@@ -1,5 +1,24 @@
 //! The `synapse` binary: a thin shell over the library's command-line front end.
 
 fn main() {
+    restore_default_sigpipe();
     std::process::exit(synapse::cli::main());
 }
+
+/// Rust ignores SIGPIPE, so `synapse explain … | head` would end in a panic when `head`
+/// closes the pipe; like other command-line tools, stop quietly instead.
+#[cfg(unix)]
+fn restore_default_sigpipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: installing the default disposition for SIGPIPE before any thread starts.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn restore_default_sigpipe() {}
