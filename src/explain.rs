@@ -627,25 +627,11 @@ fn mirror(op: CmpOp) -> CmpOp {
 
 /// Explains the label of the pixel at `pixel` (row-major index).
 fn explain_index(
-    program: &Program,
-    sources: &SourceMap,
+    tracer: &Tracer<'_>,
     pref: usize,
-    scene: &dyn FeatureSource,
-    holes: &[Option<f64>],
-    pixel: usize,
-    fields: &FieldCache,
-    want_text: bool,
 ) -> Result<(Option<String>, Vec<RuleTrace>), Diagnostic> {
+    let (program, sources) = (tracer.program, tracer.sources);
     let p = &program.preferences[pref];
-    let tracer = Tracer {
-        program,
-        sources,
-        scene,
-        holes,
-        pixel,
-        fields,
-        want_text,
-    };
     let mut rules = Vec::new();
     for (i, rule) in p.rules.iter().enumerate() {
         let text = sources
@@ -707,16 +693,16 @@ pub fn explain_pixel(
         ));
     }
     let fields = FieldCache::default();
-    let (label, rules) = explain_index(
+    let tracer = Tracer {
         program,
         sources,
-        pref,
         scene,
         holes,
-        y as usize * w + x as usize,
-        &fields,
-        true,
-    )?;
+        pixel: y as usize * w + x as usize,
+        fields: &fields,
+        want_text: true,
+    };
+    let (label, rules) = explain_index(&tracer, pref)?;
     Ok(PixelExplanation {
         x,
         y,
@@ -740,8 +726,18 @@ pub fn decision_maps(
     let mut margins = vec![f32::INFINITY; h * w];
     let fields = FieldCache::default();
     for pixel in 0..h * w {
-        let (_, trace) =
-            explain_index(program, sources, pref, scene, holes, pixel, &fields, false)?;
+        let (_, trace) = explain_index(
+            &Tracer {
+                program,
+                sources,
+                scene,
+                holes,
+                pixel,
+                fields: &fields,
+                want_text: false,
+            },
+            pref,
+        )?;
         let decided = trace.iter().find(|r| r.holds);
         rules[pixel] = decided.map(|r| r.number.min(254) as u8).unwrap_or(0);
         // The pixel flips when any deciding atom of any rule tried flips.
