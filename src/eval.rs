@@ -185,44 +185,45 @@ pub fn evaluate(
         };
         slots.push(slot);
     }
-    let mut number_bufs = vec![vec![0f32; TILE]; numbers];
-    let mut mask_bufs = vec![vec![0u8; TILE]; masks];
+    let mut tiles = Tiles {
+        program,
+        slots: &slots,
+        fields: &fields,
+        numbers: vec![vec![0f32; TILE]; numbers],
+        masks: vec![vec![0u8; TILE]; masks],
+        done: vec![false; program.nodes.len()],
+        start: 0,
+        len: 0,
+    };
     let mut pixels = vec![NO_LABEL; n];
     let labels = program.labels.len();
+    let as_label = |l: f32| {
+        if l >= 0.0 && (l as usize) < labels {
+            l as u8
+        } else {
+            NO_LABEL
+        }
+    };
     let mut start = 0;
     while start < n {
         let len = TILE.min(n - start);
-        for (id, node) in program.nodes.iter().enumerate() {
-            match slots[id] {
-                Slot::Numbers(k) => {
-                    let mut out = std::mem::take(&mut number_bufs[k]);
-                    {
-                        let view = |i: usize| {
-                            view(&slots, &fields, &number_bufs, &mask_bufs, i, start, len)
-                        };
-                        numbers_tile(node, &view, &mut out[..len]);
-                    }
-                    number_bufs[k] = out;
-                }
-                Slot::Mask(k) => {
-                    let mut out = std::mem::take(&mut mask_bufs[k]);
-                    {
-                        let view = |i: usize| {
-                            view(&slots, &fields, &number_bufs, &mask_bufs, i, start, len)
-                        };
-                        mask_tile(node, &view, &mut out[..len]);
-                    }
-                    mask_bufs[k] = out;
-                }
-                Slot::Scalar(_) | Slot::Field(_) => {}
-            }
-        }
-        // The decision list: the first rule that holds labels the pixel.
+        tiles.begin(start, len);
+        // The decision list: the first rule that holds labels the pixel. Conditions are
+        // computed only while some pixel of the tile is still open, and only as far as
+        // they need to be (see `Tiles::ensure`).
         let out = &mut pixels[start..start + len];
         let mut open = [1u8; TILE];
+        let mut remaining = len;
         for rule in &program.rules {
+            if remaining == 0 {
+                break;
+            }
+            if let Some(c) = rule.condition {
+                tiles.ensure(c);
+            }
+            tiles.ensure(rule.result);
             let cond = match rule.condition {
-                Some(c) => view(&slots, &fields, &number_bufs, &mask_bufs, c, start, len),
+                Some(c) => tiles.view(c),
                 None => Tile::Scalar(1.0),
             };
             if let Tile::Scalar(c) = cond {
@@ -230,22 +231,7 @@ pub fn evaluate(
                     continue;
                 }
             }
-            let result = view(
-                &slots,
-                &fields,
-                &number_bufs,
-                &mask_bufs,
-                rule.result,
-                start,
-                len,
-            );
-            let as_label = |l: f32| {
-                if l >= 0.0 && (l as usize) < labels {
-                    l as u8
-                } else {
-                    NO_LABEL
-                }
-            };
+            let result = tiles.view(rule.result);
             match (cond, result) {
                 // The common case, kept branch-free: a mask selects one constant label.
                 (Tile::Mask(m), Tile::Scalar(l)) => {
@@ -265,6 +251,7 @@ pub fn evaluate(
                     }
                 }
             }
+            remaining = open[..len].iter().map(|o| *o as usize).sum();
         }
         start += len;
     }
@@ -274,6 +261,130 @@ pub fn evaluate(
         labels: program.labels.clone(),
         pixels,
     })
+}
+
+/// The per-tile state of an evaluation: one buffer per node that needs one, and which
+/// nodes the current tile has computed.
+struct Tiles<'a> {
+    program: &'a Lowered,
+    slots: &'a [Slot],
+    fields: &'a [Arc<Array2<f32>>],
+    numbers: Vec<Vec<f32>>,
+    masks: Vec<Vec<u8>>,
+    done: Vec<bool>,
+    start: usize,
+    len: usize,
+}
+
+impl Tiles<'_> {
+    fn begin(&mut self, start: usize, len: usize) {
+        self.start = start;
+        self.len = len;
+        self.done.iter_mut().for_each(|d| *d = false);
+    }
+
+    fn view(&self, id: usize) -> Tile<'_> {
+        view(
+            self.slots,
+            self.fields,
+            &self.numbers,
+            &self.masks,
+            id,
+            self.start,
+            self.len,
+        )
+    }
+
+    /// Computes node `id` over the current tile, children first. `and` stops at the first
+    /// part that is false over the whole tile (`or` at one that is true): the parts after
+    /// it — and the feature fields only they read — are never touched for that tile.
+    /// Recursion depth is the DAG's depth, which the lexer bounds.
+    fn ensure(&mut self, id: usize) {
+        if self.done[id] {
+            return;
+        }
+        self.done[id] = true;
+        let node = &self.program.nodes[id];
+        match self.slots[id] {
+            Slot::Scalar(_) | Slot::Field(_) => {}
+            Slot::Mask(k) => {
+                if let Node::And(items) | Node::Or(items) = node {
+                    let is_and = matches!(node, Node::And(_));
+                    let mut out = std::mem::take(&mut self.masks[k]);
+                    out[..self.len].fill(is_and as u8);
+                    for item in items {
+                        self.ensure(*item);
+                        combine(is_and, self.view(*item), &mut out[..self.len]);
+                        let decided = if is_and {
+                            out[..self.len].iter().all(|v| *v == 0)
+                        } else {
+                            out[..self.len].iter().all(|v| *v == 1)
+                        };
+                        if decided {
+                            break;
+                        }
+                    }
+                    self.masks[k] = out;
+                    return;
+                }
+                self.children(node);
+                let mut out = std::mem::take(&mut self.masks[k]);
+                {
+                    let view = |i: usize| self.view(i);
+                    mask_tile(node, &view, &mut out[..self.len]);
+                }
+                self.masks[k] = out;
+            }
+            Slot::Numbers(k) => {
+                self.children(node);
+                let mut out = std::mem::take(&mut self.numbers[k]);
+                {
+                    let view = |i: usize| self.view(i);
+                    numbers_tile(node, &view, &mut out[..self.len]);
+                }
+                self.numbers[k] = out;
+            }
+        }
+    }
+
+    fn children(&mut self, node: &Node) {
+        match node {
+            Node::Compare(_, a, b) | Node::Arith(_, a, b) => {
+                self.ensure(*a);
+                self.ensure(*b);
+            }
+            Node::Neg(a) | Node::Not(a) => self.ensure(*a),
+            Node::Select(c, t, f) => {
+                self.ensure(*c);
+                self.ensure(*t);
+                self.ensure(*f);
+            }
+            Node::And(items) | Node::Or(items) => items.iter().for_each(|i| self.ensure(*i)),
+            Node::Feature(_)
+            | Node::Const(_)
+            | Node::Class(..)
+            | Node::Label(_)
+            | Node::Hole(_) => {}
+        }
+    }
+}
+
+/// `out &= part` (or `|=`) over a tile.
+fn combine(is_and: bool, part: Tile<'_>, out: &mut [u8]) {
+    match part {
+        // Constants were folded when planning: a scalar here is neutral.
+        Tile::Scalar(_) => {}
+        Tile::Mask(m) if is_and => out.iter_mut().zip(m).for_each(|(o, x)| *o &= x),
+        Tile::Mask(m) => out.iter_mut().zip(m).for_each(|(o, x)| *o |= x),
+        Tile::Numbers(xs) if is_and => out
+            .iter_mut()
+            .zip(xs)
+            .for_each(|(o, x)| *o &= (*x != 0.0) as u8),
+        Tile::Numbers(xs) => out
+            .iter_mut()
+            .zip(xs)
+            .for_each(|(o, x)| *o |= (*x != 0.0) as u8),
+    }
 }
 
 fn next(counter: &mut usize, make: fn(usize) -> Slot) -> Slot {
@@ -370,20 +481,7 @@ fn mask_tile<'a>(node: &Node, view: &dyn Fn(usize) -> Tile<'a>, out: &mut [u8]) 
             let is_and = matches!(node, Node::And(_));
             out.fill(is_and as u8);
             for item in items {
-                match view(*item) {
-                    // Constants were folded when planning: a scalar here is neutral.
-                    Tile::Scalar(_) => {}
-                    Tile::Mask(m) if is_and => out.iter_mut().zip(m).for_each(|(o, x)| *o &= x),
-                    Tile::Mask(m) => out.iter_mut().zip(m).for_each(|(o, x)| *o |= x),
-                    Tile::Numbers(xs) if is_and => out
-                        .iter_mut()
-                        .zip(xs)
-                        .for_each(|(o, x)| *o &= (*x != 0.0) as u8),
-                    Tile::Numbers(xs) => out
-                        .iter_mut()
-                        .zip(xs)
-                        .for_each(|(o, x)| *o |= (*x != 0.0) as u8),
-                }
+                combine(is_and, view(*item), out);
             }
         }
         _ => out.fill(0),
