@@ -9,6 +9,7 @@ mod eval;
 mod fmt;
 mod import_ssr;
 mod learn;
+mod repl;
 mod run;
 mod scenes;
 
@@ -51,6 +52,8 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
     ImportSsr(import_ssr::ImportSsrArgs),
+    /// An interactive session: load, define, evaluate at pixels, learn, explain, show, save.
+    Repl(repl::ReplArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -84,6 +87,7 @@ pub fn main() -> i32 {
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
+        Command::Repl(args) => repl::run(args),
     }
 }
 

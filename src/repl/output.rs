@@ -1,0 +1,97 @@
+//! What a command produces, before it meets a terminal: text, diagnostics (with the
+//! sources they point into) or a label map to preview. The front end renders them; tests
+//! look at them directly.
+
+use std::path::PathBuf;
+
+use crate::diagnostics::{render_terminal, Diagnostic};
+use crate::eval::LabelMap;
+use crate::render::terminal_preview;
+use crate::source::SourceMap;
+
+/// Diagnostics and the sources their labels point into.
+#[derive(Clone)]
+pub struct Reported {
+    pub sources: SourceMap,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Reported {
+    pub fn new(sources: SourceMap, diagnostics: Vec<Diagnostic>) -> Self {
+        Reported {
+            sources,
+            diagnostics,
+        }
+    }
+
+    /// A diagnostic that points at no source text (a missing file, a solver failure).
+    pub fn bare(diagnostic: Diagnostic) -> Self {
+        Reported::new(SourceMap::new(), vec![diagnostic])
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+}
+
+impl From<Diagnostic> for Reported {
+    fn from(d: Diagnostic) -> Self {
+        Reported::bare(d)
+    }
+}
+
+/// Width of the `:show` preview, in terminal columns.
+pub const PREVIEW_COLUMNS: usize = 64;
+
+#[derive(Clone)]
+pub enum Output {
+    Text(String),
+    /// A usage mistake (a command with the wrong arguments): a plain message.
+    Error(String),
+    Diagnostics(Reported),
+    /// `:show`: where the overlay went, a one-line summary and the label map.
+    Preview {
+        path: PathBuf,
+        summary: String,
+        map: LabelMap,
+    },
+    Quit,
+}
+
+impl Output {
+    /// The text to print. Diagnostics render exactly as `synapse check` renders them.
+    pub fn render(&self, color: bool) -> String {
+        match self {
+            Output::Text(t) => with_newline(t.clone()),
+            Output::Error(m) => with_newline(format!("error: {m}")),
+            Output::Diagnostics(r) => render_terminal(&r.sources, &r.diagnostics, color),
+            Output::Preview { path, summary, map } => {
+                let mut out = format!("{summary}\noverlay: {}\n", path.display());
+                if color {
+                    out.push_str(&terminal_preview(map, PREVIEW_COLUMNS));
+                } else {
+                    out.push_str(
+                        "(no colour preview: NO_COLOR is set or output is not a terminal)\n",
+                    );
+                }
+                out
+            }
+            Output::Quit => String::new(),
+        }
+    }
+
+    pub fn is_error(&self) -> bool {
+        match self {
+            Output::Error(_) => true,
+            Output::Diagnostics(r) => r.has_errors(),
+            _ => false,
+        }
+    }
+}
+
+fn with_newline(mut s: String) -> String {
+    if !s.ends_with('\n') {
+        s.push('\n');
+    }
+    s
+}

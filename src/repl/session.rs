@@ -1,0 +1,780 @@
+//! The REPL's core: a session holds a program (as text, re-checked after every change),
+//! the current scene and the demonstrations typed or loaded so far, and runs commands on
+//! them. It knows nothing of terminals: [`Session::execute`] takes the text of one entry
+//! and returns [`Output`]s; a cancellation flag is the only thing it reads from outside.
+//!
+//! Invariants: `compiled` is always the compilation of `text`; a definition that would
+//! break a program that checked is refused (the program stays as it was); `dirty` is set
+//! by every change of `text` since the last load or save.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+use crate::check::types::Type;
+use crate::demos::{self, Demo, DemoKind};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::eval::{evaluate, hole_values};
+use crate::fsutil::{read_text, write_atomic, ReadText};
+use crate::ir::lower;
+use crate::learn::{pick_preference, LearnOptions, LearnResult};
+use crate::load::Compiled;
+use crate::render::{overlay, png_bytes};
+use crate::repl::command::{self, Command};
+use crate::repl::help;
+use crate::repl::learn_job::{learn_cancellable, LearnEnd};
+use crate::repl::output::{Output, Reported};
+use crate::repl::pixel::{label_at, node_values};
+use crate::repl::probe::{self, SessionModule};
+use crate::repl::program_text::{self, Change};
+use crate::scene::Scene;
+use crate::scene_dirs::SceneDirs;
+use crate::solve::Limits;
+use crate::source::SourceMap;
+use crate::syntax::ast::Item;
+use crate::syntax::parse_file;
+use crate::writeback::{number, write_back, NewValue};
+
+/// Settings fixed when a session starts.
+#[derive(Debug, Clone)]
+pub struct SessionOptions {
+    /// Extra directories for `import NAME` (as `--lib`).
+    pub library_dirs: Vec<PathBuf>,
+    /// Where `:show` writes overlays.
+    pub out_dir: PathBuf,
+    /// The solver's time limit for `learn`.
+    pub time_limit: Duration,
+}
+
+impl Default for SessionOptions {
+    fn default() -> Self {
+        SessionOptions {
+            library_dirs: Vec::new(),
+            out_dir: std::env::temp_dir().join(format!("synapse-repl-{}", std::process::id())),
+            time_limit: Duration::from_secs(30),
+        }
+    }
+}
+
+pub struct Session {
+    options: SessionOptions,
+    text: String,
+    /// The file the program was loaded from (and `:save` writes by default).
+    path: Option<PathBuf>,
+    compiled: Compiled,
+    dirty: bool,
+    scene_dir: Option<PathBuf>,
+    scene: Option<Arc<Scene>>,
+    scenes: SceneDirs,
+    demos: Vec<Demo>,
+    preference: Option<String>,
+    shows: usize,
+    /// `:quit` was refused because of unsaved changes; a second one leaves.
+    quit_warned: bool,
+}
+
+impl Session {
+    pub fn new(options: SessionOptions) -> Self {
+        let module = SessionModule {
+            name: "<session>".into(),
+            text: String::new(),
+            dir: None,
+            library_dirs: options.library_dirs.clone(),
+        };
+        let compiled = module.compile();
+        let scenes = SceneDirs::new(&compiled.checked.program);
+        Session {
+            options,
+            text: String::new(),
+            path: None,
+            compiled,
+            dirty: false,
+            scene_dir: None,
+            scene: None,
+            scenes,
+            demos: Vec::new(),
+            preference: None,
+            shows: 0,
+            quit_warned: false,
+        }
+    }
+
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
+    pub fn demos(&self) -> &[Demo] {
+        &self.demos
+    }
+
+    pub fn compiled(&self) -> &Compiled {
+        &self.compiled
+    }
+
+    /// Runs one entry of input. Never panics on any input; `cancel` (set from another
+    /// thread or a signal handler) stops a running `learn`.
+    pub fn execute(&mut self, input: &str, cancel: &AtomicBool) -> Vec<Output> {
+        let parsed = command::parse(input);
+        if !matches!(parsed, Command::Quit { .. } | Command::Nothing) {
+            self.quit_warned = false;
+        }
+        let result = match parsed {
+            Command::Nothing => Ok(vec![]),
+            Command::Invalid(m) => Ok(vec![Output::Error(m)]),
+            Command::Help(topic) => Ok(vec![match help::help(topic.as_deref()) {
+                Ok(t) => Output::Text(t),
+                Err(m) => Output::Error(m),
+            }]),
+            Command::Load(path) => self.load(Path::new(&path)),
+            Command::Scene(dir) => self.set_scene(Path::new(&dir)),
+            Command::DemosLoad(file) => self.load_demos(Path::new(&file)),
+            Command::DemosSave(file) => self.save_demos(Path::new(&file)),
+            Command::DemosList => Ok(vec![Output::Text(self.list_demos())]),
+            Command::Demo {
+                x,
+                y,
+                label,
+                sentence,
+            } => self.add_demo(x, y, &label, sentence),
+            Command::Type(expr) | Command::Expr(expr) => self.type_of(&expr),
+            Command::At { expr, x, y } => self.at(expr.as_deref(), x, y),
+            Command::Define(text) => self.define(&text),
+            Command::Preference(name) => self.choose_preference(name),
+            Command::Learn => self.learn(cancel),
+            Command::ExplainPixel { x, y } => self.explain_pixel(x, y),
+            Command::ExplainDemos => self.explain_demos(),
+            Command::Show => self.show(),
+            Command::Save(file) => self.save(file.as_deref().map(Path::new)),
+            Command::Program => Ok(vec![Output::Text(if self.text.is_empty() {
+                "(the program is empty)".into()
+            } else {
+                self.text.clone()
+            })]),
+            Command::Quit { force } => Ok(vec![self.quit(force)]),
+        };
+        result.unwrap_or_else(|r| vec![Output::Diagnostics(r)])
+    }
+
+    // ------------------------------------------------------------------ program
+
+    fn module(&self) -> SessionModule {
+        SessionModule {
+            name: self
+                .path
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|| "<session>".into()),
+            text: self.text.clone(),
+            dir: self
+                .path
+                .as_ref()
+                .and_then(|p| p.parent())
+                .map(Path::to_path_buf),
+            library_dirs: self.options.library_dirs.clone(),
+        }
+    }
+
+    /// Replaces the program text and re-checks it; the scene is re-validated when the
+    /// domain changed.
+    fn set_text(&mut self, text: String) -> Vec<Output> {
+        self.text = text;
+        let old_domain = self.compiled.checked.program.domain.clone();
+        self.compiled = self.module().compile();
+        let mut out = Vec::new();
+        if self.compiled.checked.program.domain != old_domain {
+            self.scenes = SceneDirs::new(&self.compiled.checked.program);
+            if let Some(dir) = self.scene_dir.clone() {
+                self.scene = None;
+                match self.scenes.load(&dir) {
+                    Ok(s) => self.scene = Some(s),
+                    Err(d) => out.push(Output::Diagnostics(d.into())),
+                }
+            }
+        }
+        out
+    }
+
+    fn reported(&self, diagnostics: Vec<Diagnostic>) -> Reported {
+        Reported::new(self.compiled.sources.clone(), diagnostics)
+    }
+
+    fn load(&mut self, path: &Path) -> Result<Vec<Output>, Reported> {
+        let text = match read_text(path) {
+            Ok(ReadText::Text(t)) => t,
+            Ok(ReadText::NotUtf8 { valid_up_to }) => {
+                return Err(Diagnostic::error(
+                    codes::INVALID_UTF8,
+                    format!(
+                        "{} is not UTF-8 text: the bytes after offset {valid_up_to} are not valid UTF-8",
+                        path.display()
+                    ),
+                )
+                .with_hint("save the file as UTF-8")
+                .into())
+            }
+            Err(e) => {
+                return Err(Diagnostic::error(
+                    codes::SCENE_IO,
+                    format!("cannot read {}: {e}", path.display()),
+                )
+                .into())
+            }
+        };
+        self.path = Some(path.to_path_buf());
+        self.preference = None;
+        let mut out = self.set_text(text);
+        self.dirty = false;
+        let program = &self.compiled.checked.program;
+        let mut message = format!(
+            "loaded {}: {} concepts, {} preference{}, {} hole{}",
+            path.display(),
+            program
+                .concepts
+                .iter()
+                .filter(|c| c.origin.file == program.root)
+                .count(),
+            program.preferences.len(),
+            if program.preferences.len() == 1 {
+                ""
+            } else {
+                "s"
+            },
+            program.holes.len(),
+            if program.holes.len() == 1 { "" } else { "s" },
+        );
+        let unfilled = program.holes.unfilled().count();
+        if unfilled > 0 {
+            message.push_str(&format!(" ({unfilled} not learned yet)"));
+        }
+        if !self.compiled.diagnostics.is_empty() {
+            out.insert(
+                0,
+                Output::Diagnostics(self.reported(self.compiled.diagnostics.clone())),
+            );
+        }
+        out.insert(0, Output::Text(message));
+        Ok(out)
+    }
+
+    fn define(&mut self, input: &str) -> Result<Vec<Output>, Reported> {
+        let mut sources = SourceMap::new();
+        let file = sources.add("<input>", input.to_string());
+        let parsed = parse_file(file, input);
+        if !parsed.diagnostics.is_empty() {
+            return Err(Reported::new(sources, parsed.diagnostics));
+        }
+        let items: Vec<&Item> = parsed
+            .module
+            .items
+            .iter()
+            .filter(|i| !matches!(i, Item::Error(_)))
+            .collect();
+        let mut text = self.text.clone();
+        let mut messages = Vec::new();
+        for item in &items {
+            let Some(key) = program_text::key(item) else {
+                continue;
+            };
+            // One definition keeps its `///` docs: take all that was typed.
+            let definition = if items.len() == 1 {
+                input
+            } else {
+                let span = item.span();
+                input.get(span).unwrap_or("")
+            };
+            let (new_text, change) = program_text::splice(&text, definition, &key);
+            text = new_text;
+            messages.push(format!(
+                "{} {}",
+                match change {
+                    Change::Replaced => "redefined",
+                    Change::Added => "defined",
+                },
+                program_text::describe(item)
+            ));
+        }
+        let had_errors = self.compiled.has_errors();
+        let previous = std::mem::replace(&mut self.text, text.clone());
+        let candidate = self.module().compile();
+        self.text = previous;
+        if candidate.has_errors() && !had_errors {
+            let diagnostics = candidate.diagnostics.clone();
+            return Err(Reported::new(candidate.sources, diagnostics));
+        }
+        let mut out = self.set_text(text);
+        self.dirty = true;
+        if !self.compiled.diagnostics.is_empty() {
+            out.insert(
+                0,
+                Output::Diagnostics(self.reported(self.compiled.diagnostics.clone())),
+            );
+        }
+        out.insert(0, Output::Text(messages.join("\n")));
+        Ok(out)
+    }
+
+    fn checked_program(&self) -> Result<(), Reported> {
+        if self.compiled.has_errors() {
+            let errors = self
+                .compiled
+                .diagnostics
+                .iter()
+                .filter(|d| d.is_error())
+                .cloned()
+                .collect();
+            return Err(self.reported(errors));
+        }
+        Ok(())
+    }
+
+    fn pref(&self) -> Result<usize, Reported> {
+        self.checked_program()?;
+        pick_preference(&self.compiled.checked.program, self.preference.as_deref()).map_err(|d| {
+            let d = if self.compiled.checked.program.preferences.len() > 1 {
+                Diagnostic::error(d.code, "the program defines several preferences")
+                    .with_hint("choose one with `:pref NAME`")
+            } else {
+                d
+            };
+            Reported::bare(d)
+        })
+    }
+
+    fn choose_preference(&mut self, name: Option<String>) -> Result<Vec<Output>, Reported> {
+        let program = &self.compiled.checked.program;
+        let Some(name) = name else {
+            let names: Vec<&str> = program
+                .preferences
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect();
+            return Ok(vec![Output::Text(match (&self.preference, names.len()) {
+                (Some(p), _) => format!("using preference `{p}` (of {})", names.join(", ")),
+                (None, 0) => "the program has no preference yet".into(),
+                (None, 1) => format!("using preference `{}`, the only one", names[0]),
+                (None, _) => format!("none chosen yet; the preferences are {}", names.join(", ")),
+            })]);
+        };
+        pick_preference(program, Some(&name)).map_err(Reported::bare)?;
+        self.preference = Some(name.clone());
+        Ok(vec![Output::Text(format!("using preference `{name}`"))])
+    }
+
+    fn save(&mut self, file: Option<&Path>) -> Result<Vec<Output>, Reported> {
+        let Some(path) = file.map(Path::to_path_buf).or_else(|| self.path.clone()) else {
+            return Ok(vec![Output::Error(
+                "the program has no file yet: `:save FILE`".into(),
+            )]);
+        };
+        write_atomic(&path, self.text.as_bytes()).map_err(|e| {
+            Reported::bare(Diagnostic::error(
+                codes::SCENE_IO,
+                format!("cannot write {}: {e}", path.display()),
+            ))
+        })?;
+        let moved = self.path.as_deref() != Some(path.as_path());
+        self.path = Some(path.clone());
+        self.dirty = false;
+        if moved {
+            // Diagnostics should name the file the program now lives in.
+            self.compiled = self.module().compile();
+        }
+        Ok(vec![Output::Text(format!("saved {}", path.display()))])
+    }
+
+    fn quit(&mut self, force: bool) -> Output {
+        if self.dirty && !force && !self.quit_warned {
+            self.quit_warned = true;
+            return Output::Error(
+                "the program has unsaved changes: `:save` them, or `:quit!` (or `:quit` again) to leave without saving".into(),
+            );
+        }
+        Output::Quit
+    }
+
+    // ------------------------------------------------------------------ scene and pixels
+
+    fn set_scene(&mut self, dir: &Path) -> Result<Vec<Output>, Reported> {
+        if !dir.is_dir() {
+            return Err(Diagnostic::error(
+                codes::SCENE_IO,
+                format!("cannot read scene {}: no such directory", dir.display()),
+            )
+            .into());
+        }
+        self.scene_dir = Some(dir.to_path_buf());
+        self.scene = None;
+        let scene = self.scenes.load(dir).map_err(|d| {
+            Reported::bare(d.with_note(
+                "the scene is kept as the current one and loaded again when the domain changes",
+            ))
+        })?;
+        self.scene = Some(scene.clone());
+        Ok(vec![Output::Text(format!(
+            "scene {}: {}×{} pixels",
+            dir.display(),
+            scene.width(),
+            scene.height()
+        ))])
+    }
+
+    fn scene(&self) -> Result<(PathBuf, Arc<Scene>), Reported> {
+        match (&self.scene_dir, &self.scene) {
+            (Some(dir), Some(scene)) => Ok((dir.clone(), scene.clone())),
+            (Some(dir), None) => Err(Diagnostic::error(
+                codes::SCENE_INVALID,
+                format!("the scene {} did not load", dir.display()),
+            )
+            .with_hint("fix the program's domain, or choose another scene with `:scene DIR`")
+            .into()),
+            _ => Err(Diagnostic::error(codes::SCENE_IO, "no scene yet")
+                .with_hint("choose one with `:scene DIR`, e.g. `:scene examples/scenes/campus`")
+                .into()),
+        }
+    }
+
+    fn type_of(&self, expr: &str) -> Result<Vec<Output>, Reported> {
+        let ty: Type = probe::type_of(&self.module(), expr)?;
+        Ok(vec![Output::Text(format!("{expr} : {ty}"))])
+    }
+
+    fn at(&self, expr: Option<&str>, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
+        let (_, scene) = self.scene()?;
+        if let Some(expr) = expr {
+            let value = probe::value_at(&self.module(), expr, &scene, x, y)?;
+            return Ok(vec![Output::Text(value)]);
+        }
+        let pref = self.pref()?;
+        let program = &self.compiled.checked.program;
+        let fail = |d: Diagnostic| self.reported(vec![d]);
+        let lowered = lower(program, pref).map_err(fail)?;
+        let holes = hole_values(&program.holes, &lowered, &[]).map_err(fail)?;
+        let values = node_values(&lowered, scene.as_ref(), &holes, x, y).map_err(fail)?;
+        let text = match label_at(&lowered, &values) {
+            Some((rule, label)) => format!(
+                "{} (rule {} of `{}`)",
+                lowered.labels.get(label).map(String::as_str).unwrap_or("?"),
+                rule + 1,
+                lowered.name
+            ),
+            None => format!("no rule of `{}` labels this pixel", lowered.name),
+        };
+        Ok(vec![Output::Text(text)])
+    }
+
+    fn show(&mut self) -> Result<Vec<Output>, Reported> {
+        let (dir, scene) = self.scene()?;
+        let pref = self.pref()?;
+        let program = &self.compiled.checked.program;
+        let fail = |d: Diagnostic| self.reported(vec![d]);
+        let lowered = lower(program, pref).map_err(fail)?;
+        let holes = hole_values(&program.holes, &lowered, &[]).map_err(fail)?;
+        let map = evaluate(&lowered, scene.as_ref(), &holes).map_err(fail)?;
+        let io = |what: String| Reported::bare(Diagnostic::error(codes::SCENE_IO, what));
+        std::fs::create_dir_all(&self.options.out_dir).map_err(|e| {
+            io(format!(
+                "cannot create {}: {e}",
+                self.options.out_dir.display()
+            ))
+        })?;
+        self.shows += 1;
+        let path = self
+            .options
+            .out_dir
+            .join(format!("overlay-{}.png", self.shows));
+        let bytes = png_bytes(&overlay(scene.image(), &map, 0.45))
+            .map_err(|e| io(format!("cannot encode the overlay: {e}")))?;
+        write_atomic(&path, &bytes)
+            .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
+        let shares: Vec<String> = map
+            .shares()
+            .iter()
+            .map(|(l, s)| format!("{l} {:.1}%", 100.0 * s))
+            .collect();
+        Ok(vec![Output::Preview {
+            path,
+            summary: format!(
+                "`{}` on {}: {}",
+                lowered.name,
+                dir.display(),
+                shares.join(", ")
+            ),
+            map,
+        }])
+    }
+
+    // ------------------------------------------------------------------ demonstrations
+
+    fn labels(&self) -> Result<Vec<String>, Reported> {
+        let pref = self.pref()?;
+        Ok(self.compiled.checked.program.preferences[pref]
+            .labels
+            .clone())
+    }
+
+    fn load_demos(&mut self, file: &Path) -> Result<Vec<Output>, Reported> {
+        let labels = self.labels()?;
+        let loaded = demos::load(file, &labels).map_err(Reported::bare)?;
+        let n = loaded.len();
+        self.demos.extend(loaded);
+        Ok(vec![Output::Text(format!(
+            "{n} demonstrations from {} ({} in all)",
+            file.display(),
+            self.demos.len()
+        ))])
+    }
+
+    fn add_demo(
+        &mut self,
+        x: u32,
+        y: u32,
+        label: &str,
+        sentence: Option<String>,
+    ) -> Result<Vec<Output>, Reported> {
+        let labels = self.labels()?;
+        if !labels.iter().any(|l| l == label) {
+            return Err(Diagnostic::error(
+                codes::LABEL_NOT_IN_SET,
+                format!("`{label}` is not a label of the preference"),
+            )
+            .with_note(format!("its labels are {}", labels.join(", ")))
+            .into());
+        }
+        let (dir, scene) = self.scene()?;
+        if x >= scene.width() || y >= scene.height() {
+            return Err(Diagnostic::error(
+                codes::DEMOS_INVALID,
+                format!(
+                    "pixel ({x}, {y}) is outside the scene, which is {}×{}",
+                    scene.width(),
+                    scene.height()
+                ),
+            )
+            .into());
+        }
+        let id = format!("repl-{}", self.demos.len() + 1);
+        self.demos.push(Demo {
+            id: id.clone(),
+            sentence,
+            weight: 1.0,
+            kind: DemoKind::Pixels {
+                scene: dir,
+                pixels: vec![(x, y, label.to_string())],
+                mask: None,
+            },
+        });
+        Ok(vec![Output::Text(format!(
+            "demonstration {id}: ({x}, {y}) is {label} ({} in all)",
+            self.demos.len()
+        ))])
+    }
+
+    fn list_demos(&self) -> String {
+        if self.demos.is_empty() {
+            return "no demonstrations yet: `:demo X Y LABEL` or `:demos FILE`".into();
+        }
+        let mut out = String::new();
+        for d in &self.demos {
+            let what = match &d.kind {
+                DemoKind::Features { label, .. } => format!("{label}, a feature vector"),
+                DemoKind::Pixels { scene, pixels, .. } => match pixels.as_slice() {
+                    [(x, y, l)] => format!("{l} at ({x}, {y}) of {}", scene.display()),
+                    _ => format!(
+                        "{} pixels ({}) of {}",
+                        pixels.len(),
+                        d.label().unwrap_or("mixed labels"),
+                        scene.display()
+                    ),
+                },
+            };
+            out.push_str(&format!("  {}: {what}", d.id));
+            if let Some(s) = &d.sentence {
+                out.push_str(&format!(" \"{s}\""));
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    fn save_demos(&self, file: &Path) -> Result<Vec<Output>, Reported> {
+        let text = super::demo_file::to_toml(&self.demos).map_err(Reported::bare)?;
+        write_atomic(file, text.as_bytes()).map_err(|e| {
+            Reported::bare(Diagnostic::error(
+                codes::DEMOS_INVALID,
+                format!("cannot write {}: {e}", file.display()),
+            ))
+        })?;
+        Ok(vec![Output::Text(format!(
+            "saved {} demonstrations to {}",
+            self.demos.len(),
+            file.display()
+        ))])
+    }
+
+    // ------------------------------------------------------------------ learning
+
+    fn learn(&mut self, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
+        let pref = self.pref()?;
+        if self.demos.is_empty() {
+            return Err(Diagnostic::error(
+                codes::DEMOS_INVALID,
+                "there are no demonstrations to learn from",
+            )
+            .with_hint("add some with `:demo X Y LABEL` or `:demos FILE`")
+            .into());
+        }
+        let options = LearnOptions {
+            limits: Limits {
+                time: self.options.time_limit,
+                ..Limits::default()
+            },
+            ..LearnOptions::default()
+        };
+        let end = learn_cancellable(
+            self.compiled.checked.program.clone(),
+            pref,
+            self.demos.clone(),
+            self.scenes.clone(),
+            options,
+            cancel,
+        );
+        let result = match end {
+            LearnEnd::Cancelled => {
+                return Ok(vec![Output::Text(
+                    "learning cancelled; the program is unchanged".into(),
+                )])
+            }
+            LearnEnd::Done(r) => (*r).map_err(|d| self.reported(vec![d]))?,
+        };
+        let values: BTreeMap<String, NewValue> = result
+            .holes
+            .iter()
+            .map(|h| {
+                (
+                    h.name.trim_start_matches('?').to_string(),
+                    NewValue {
+                        value: h.value,
+                        interval: Some(h.interval),
+                    },
+                )
+            })
+            .collect();
+        let summary = format!(
+            "Learned in the REPL from {} demonstrations ({} satisfied).",
+            result.demos.len(),
+            result.satisfied_demos()
+        );
+        let text = write_back(&self.compiled, &values, "repl", &summary)
+            .map_err(|d| self.reported(vec![d]))?;
+        let mut out = vec![Output::Text(learn_summary(&result))];
+        out.extend(self.set_text(text));
+        self.dirty = true;
+        Ok(out)
+    }
+
+    // ------------------------------------------------------------------ explanations
+
+    fn explain_pixel(&self, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
+        let _ = (x, y);
+        Err(Diagnostic::error(
+            codes::UNSUPPORTED_FEATURE,
+            "explanations are not available in this build",
+        )
+        .into())
+    }
+
+    fn explain_demos(&self) -> Result<Vec<Output>, Reported> {
+        Err(Diagnostic::error(
+            codes::UNSUPPORTED_FEATURE,
+            "explanations are not available in this build",
+        )
+        .into())
+    }
+
+    // ------------------------------------------------------------------ completion
+
+    /// Words the front end completes: commands, keywords, concept and builtin names,
+    /// classes, labels and holes (`?name`).
+    pub fn completion_words(&self) -> Vec<String> {
+        let program = &self.compiled.checked.program;
+        let mut words: Vec<String> = command::COMMANDS.iter().map(|c| c.to_string()).collect();
+        words.extend(
+            [
+                "learn",
+                "explain",
+                "demos",
+                "at",
+                "concept",
+                "preference",
+                "domain",
+                "learned",
+                "when",
+                "otherwise",
+                "and",
+                "or",
+                "not",
+                "true",
+                "false",
+            ]
+            .iter()
+            .map(|w| w.to_string()),
+        );
+        words.extend(program.concepts.iter().map(|c| c.name.clone()));
+        words.extend(program.builtins.iter().map(|b| b.name.clone()));
+        words.extend(program.domain.objects.iter().cloned());
+        words.extend(program.domain.terrains.iter().cloned());
+        for p in &program.preferences {
+            words.push(p.name.clone());
+            words.extend(p.labels.iter().cloned());
+        }
+        words.extend(
+            program
+                .holes
+                .holes
+                .iter()
+                .map(|h| h.display())
+                .filter(|n| n.len() > 1),
+        );
+        words.sort();
+        words.dedup();
+        words
+    }
+}
+
+fn learn_summary(r: &LearnResult) -> String {
+    let mut out = format!(
+        "learned `{}`: {} of {} demonstrations satisfied ({} of {} labelled pixels){}",
+        r.preference,
+        r.satisfied_demos(),
+        r.demos.len(),
+        r.satisfied_pixels(),
+        r.labelled_pixels,
+        if r.solution.optimal {
+            ""
+        } else {
+            "; the solver stopped at its time limit"
+        }
+    );
+    for h in &r.holes {
+        let unit = match h.ty {
+            Type::Meters => " m",
+            Type::Degrees => " deg",
+            _ => "",
+        };
+        out.push_str(&format!("\n  {} = {}{unit}", h.name, number(h.value)));
+    }
+    for d in r.demos.iter().filter(|d| !d.satisfied()) {
+        out.push_str(&format!(
+            "\n  not satisfied: {} ({})",
+            d.id,
+            d.label.as_deref().unwrap_or("mixed labels")
+        ));
+    }
+    out
+}
