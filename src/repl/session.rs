@@ -307,13 +307,25 @@ impl Session {
             let diagnostics = candidate.diagnostics.clone();
             return Err(Reported::new(candidate.sources, diagnostics));
         }
+        let before: Vec<(codes::Code, String)> = self
+            .compiled
+            .diagnostics
+            .iter()
+            .map(|d| (d.code, d.message.clone()))
+            .collect();
         let mut out = self.set_text(text);
         self.dirty = true;
-        if !self.compiled.diagnostics.is_empty() {
-            out.insert(
-                0,
-                Output::Diagnostics(self.reported(self.compiled.diagnostics.clone())),
-            );
+        // Only what the definition changed: warnings the program already had were shown
+        // when it was loaded.
+        let new: Vec<Diagnostic> = self
+            .compiled
+            .diagnostics
+            .iter()
+            .filter(|d| !before.contains(&(d.code, d.message.clone())))
+            .cloned()
+            .collect();
+        if !new.is_empty() {
+            out.insert(0, Output::Diagnostics(self.reported(new)));
         }
         out.insert(0, Output::Text(messages.join("\n")));
         Ok(out)
@@ -439,13 +451,41 @@ impl Session {
         }
     }
 
+    /// A lone named hole of the program: its type is the one the program gave it (as a
+    /// concept body of its own it would have no context to take a unit from).
+    fn program_hole(&self, expr: &str) -> Option<&crate::holes::Hole> {
+        let name = expr.trim();
+        let valid = name.len() > 1
+            && name.starts_with('?')
+            && name[1..]
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !valid || self.compiled.has_errors() {
+            return None;
+        }
+        self.compiled.checked.program.holes.by_name(&name[1..])
+    }
+
     fn type_of(&self, expr: &str) -> Result<Vec<Output>, Reported> {
+        if let Some(hole) = self.program_hole(expr) {
+            return Ok(vec![Output::Text(format!("{} : {}", expr.trim(), hole.ty))]);
+        }
         let ty: Type = probe::type_of(&self.module(), expr)?;
         Ok(vec![Output::Text(format!("{expr} : {ty}"))])
     }
 
     fn at(&self, expr: Option<&str>, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
         let (_, scene) = self.scene()?;
+        if let Some(hole) = expr.and_then(|e| self.program_hole(e)) {
+            return Ok(vec![Output::Text(match &hole.learned {
+                Some(l) => format!(
+                    "{} : {}",
+                    probe::format_value(l.value as f32, hole.ty, &scene),
+                    hole.ty
+                ),
+                None => format!("{} has no value yet: `learn` it", hole.display()),
+            })]);
+        }
         if let Some(expr) = expr {
             let value = probe::value_at(&self.module(), expr, &scene, x, y)?;
             return Ok(vec![Output::Text(value)]);
