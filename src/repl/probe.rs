@@ -113,13 +113,16 @@ fn check(
         fs: FsResolver::from_env(&session.library_dirs),
     };
     let compiled = compile(root, &resolver);
-    if compiled.has_errors() {
-        let errors = compiled
-            .diagnostics
-            .iter()
-            .filter(|d| d.is_error())
-            .cloned()
-            .collect();
+    // Errors in the session's program were reported when it changed; what matters here
+    // is what was typed. (The checker types everything it can despite them.)
+    let input = compiled.root();
+    let errors: Vec<Diagnostic> = compiled
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error() && d.primary.as_ref().is_none_or(|p| p.file == input))
+        .cloned()
+        .collect();
+    if !errors.is_empty() {
         return Err(Reported::new(compiled.sources, errors));
     }
     let concept = compiled.checked.program.concept(IT).map(|(_, c)| c.clone());

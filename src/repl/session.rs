@@ -231,14 +231,16 @@ impl Session {
         let mut out = self.set_text(text);
         self.dirty = false;
         let program = &self.compiled.checked.program;
+        let concepts = program
+            .concepts
+            .iter()
+            .filter(|c| c.origin.file == program.root)
+            .count();
         let mut message = format!(
-            "loaded {}: {} concepts, {} preference{}, {} hole{}",
+            "loaded {}: {} concept{}, {} preference{}, {} hole{}",
             path.display(),
-            program
-                .concepts
-                .iter()
-                .filter(|c| c.origin.file == program.root)
-                .count(),
+            concepts,
+            if concepts == 1 { "" } else { "s" },
             program.preferences.len(),
             if program.preferences.len() == 1 {
                 ""

@@ -72,7 +72,12 @@ impl Completer for ReplHelper {
             .filter(|w| w.starts_with(word) && (!w.starts_with(':') || start == 0))
             .map(|w| Pair {
                 display: w.clone(),
-                replacement: w.clone(),
+                // A command is followed by its argument.
+                replacement: if w.starts_with(':') {
+                    format!("{w} ")
+                } else {
+                    w.clone()
+                },
             })
             .collect();
         Ok((start, candidates))
@@ -202,14 +207,25 @@ pub fn run(start: StartOptions) -> i32 {
     }
     install_sigint_handler();
     println!("synapse repl — `:help` lists the commands, `:quit` leaves");
+    // Bytes that are not UTF-8 make the editor drop the line with an error; only a
+    // terminal that keeps failing ends the session.
+    let mut failures = 0;
     loop {
         let line = match editor.readline("synapse> ") {
-            Ok(line) => line,
+            Ok(line) => {
+                failures = 0;
+                line
+            }
             Err(ReadlineError::Interrupted) => continue,
             Err(ReadlineError::Eof) => ":quit".to_string(),
             Err(e) => {
-                eprintln!("error: cannot read the terminal: {e}");
-                return 2;
+                failures += 1;
+                eprintln!("error: cannot read this input ({e}); it is ignored");
+                if failures >= 50 {
+                    eprintln!("error: the terminal keeps failing; leaving");
+                    return 2;
+                }
+                continue;
             }
         };
         if !line.trim().is_empty() {

@@ -1,0 +1,194 @@
+//! The REPL in a real terminal: tmux runs `synapse repl`, the tests type into it and
+//! read the screen. Skipped (with a message) when tmux is not installed.
+
+#[path = "repl/tmux.rs"]
+mod tmux;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use tmux::{available, repl_command, Tmux};
+
+const WAIT: Duration = Duration::from_secs(90);
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn start(dir: &Path) -> Tmux {
+    Tmux::start(dir, &repl_command(&root(), dir, ""))
+}
+
+/// Runs a script from `tests/repl/` (its format is described at the top of each file).
+fn run_script(name: &str, dir: &Path) -> Tmux {
+    let text = std::fs::read_to_string(root().join("tests/repl").join(name)).unwrap();
+    let text = text.replace("{TMP}", &dir.display().to_string());
+    let mut t = start(dir);
+    for line in text.lines() {
+        if let Some(input) = line.strip_prefix(">> ") {
+            t.type_text(input);
+            t.keys(&["Enter"]);
+        } else if let Some(input) = line.strip_prefix("> ") {
+            t.enter(input, WAIT);
+        } else if let Some(input) = line.strip_prefix("< ") {
+            t.wait_prompt(WAIT);
+            t.typed();
+            t.type_text(input);
+        } else if let Some(keys) = line.strip_prefix("key ") {
+            t.keys(&keys.split_whitespace().collect::<Vec<_>>());
+        } else if let Some(expected) = line.strip_prefix("? ") {
+            t.expect(expected, WAIT);
+        } else if !(line.starts_with('#') || line.trim().is_empty()) {
+            panic!("{name}: cannot read script line {line:?}");
+        }
+    }
+    t
+}
+
+#[test]
+fn a_whole_session_learns_shows_and_saves() {
+    if !available() {
+        eprintln!("skipping: tmux is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let _t = run_script("learn_explain_show_save.script", dir.path());
+    // The saved program is the learned one and checks on its own.
+    let saved = std::fs::read_to_string(dir.path().join("learned.syn")).unwrap();
+    assert!(saved.contains("learned from \"repl\""), "{saved}");
+    assert!(
+        saved.contains("concept clear_sidewalk = is_on(sidewalk)\n    and not is_in_the_way()"),
+        "{saved}"
+    );
+    assert!(!synapse::load::compile_str("learned.syn", &saved).has_errors());
+    assert!(dir.path().join("out/overlay-1.png").exists());
+    // History persists across sessions.
+    let history = std::fs::read_to_string(dir.path().join("synapse/history")).unwrap();
+    assert!(history.contains(":demo 700 500 good"), "{history}");
+}
+
+#[test]
+fn history_is_there_in_the_next_session() {
+    if !available() {
+        eprintln!("skipping: tmux is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = start(dir.path());
+    t.enter(":type depth", WAIT);
+    t.expect("depth : meters", WAIT);
+    t.enter(":quit", WAIT);
+    t.expect("EXIT=0", WAIT);
+    drop(t);
+    let mut t = start(dir.path());
+    // Up arrow brings back the last line of the previous session.
+    t.wait_prompt(WAIT);
+    t.keys(&["Up", "Up", "Enter"]);
+    t.expect("depth : meters", WAIT);
+    t.enter(":quit", WAIT);
+    t.expect("EXIT=0", WAIT);
+}
+
+#[test]
+fn ctrl_c_abandons_input_and_cancels_learning() {
+    if !available() {
+        eprintln!("skipping: tmux is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = start(dir.path());
+    // An open bracket continues the input; Ctrl-C drops it and gives a fresh prompt.
+    t.enter("concept c = (distance_to(car)", WAIT);
+    std::thread::sleep(Duration::from_millis(200));
+    t.interrupt(WAIT);
+    t.enter(":type slope", WAIT);
+    t.expect("slope : degrees", WAIT);
+    for line in [
+        ":load examples/dropoff_sketch.syn",
+        ":scene examples/scenes/campus",
+        ":demo 500 450 good",
+        ":demo 400 300 bad",
+    ] {
+        t.enter(line, WAIT);
+    }
+    t.expect("(2 in all)", WAIT);
+    // Ctrl-C while `learn` runs: the REPL must survive it (SIGINT reaches the process
+    // outside the line editor) and keep the sketch. The solve may also finish first.
+    t.enter("learn", WAIT);
+    std::thread::sleep(Duration::from_millis(20));
+    t.keys(&["C-c"]);
+    t.enter(":type slope", WAIT);
+    t.expect("slope : degrees", WAIT);
+    let screen = t.screen();
+    assert!(
+        screen.contains("learning cancelled; the program is unchanged")
+            || screen.contains("2 of 2 demonstrations satisfied"),
+        "{screen}"
+    );
+    t.enter(":quit!", WAIT);
+    t.expect("EXIT=0", WAIT);
+}
+
+/// Small deterministic generator, so a failure can be replayed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+#[test]
+fn garbage_at_every_prompt_and_still_exits_0() {
+    if !available() {
+        eprintln!("skipping: tmux is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = start(dir.path());
+    let script = std::fs::read_to_string(root().join("tests/repl/garbage.txt")).unwrap();
+    let alive = |t: &mut Tmux, n: usize| {
+        // Whatever state the last entry left (an unfinished definition waits for more
+        // lines), Ctrl-C gives a clean prompt.
+        std::thread::sleep(Duration::from_millis(100));
+        t.interrupt(WAIT);
+        t.enter(&format!(":type {n}"), WAIT);
+        t.expect(&format!("{n} : "), WAIT);
+    };
+    let mut n = 0;
+    for line in script.lines().filter(|l| !l.starts_with('#')) {
+        t.enter(line, WAIT);
+        n += 1;
+        alive(&mut t, n);
+    }
+    // Random bytes: everything but NUL and the keys that leave or suspend the editor
+    // (Ctrl-D, Ctrl-Z, Ctrl-\).
+    let mut rng = Rng(0x5eed_1234_abcd_0042);
+    for _ in 0..40 {
+        let len = (rng.next() % 40) as usize + 1;
+        let bytes: Vec<u8> = (0..len)
+            .map(|_| (rng.next() % 255) as u8 + 1)
+            .filter(|b| ![0x04, 0x1a, 0x1c].contains(b))
+            .collect();
+        t.wait_prompt(WAIT);
+        t.typed();
+        eprintln!("typing bytes {bytes:02x?}");
+        t.type_bytes(&bytes);
+        t.keys(&["Enter"]);
+        n += 1;
+        alive(&mut t, n);
+    }
+    // Huge input, as one line.
+    let huge = "distance_to(car) + ".repeat(2000) + "1 at 3 3";
+    t.enter(&huge, WAIT);
+    n += 1;
+    alive(&mut t, n);
+    t.enter(":quit", WAIT);
+    if t.shows("unsaved changes", Duration::from_secs(2)) {
+        t.enter(":quit", WAIT);
+    }
+    t.expect("EXIT=0", WAIT);
+}
