@@ -60,12 +60,22 @@ impl Tmux {
 
     /// Types `text` literally.
     pub fn type_text(&self, text: &str) {
-        let out = self.tmux(&["send-keys", "-t", "repl", "-l", "--", text]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        // In pieces: tmux limits the length of one command.
+        let mut rest = text;
+        while !rest.is_empty() {
+            let mut cut = rest.len().min(1000);
+            while !rest.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            let (piece, tail) = rest.split_at(cut);
+            let out = self.tmux(&["send-keys", "-t", "repl", "-l", "--", piece]);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            rest = tail;
+        }
     }
 
     /// Sends raw bytes (any byte but NUL).
@@ -136,7 +146,11 @@ impl Tmux {
             if started.elapsed() > timeout {
                 let history = self.screen();
                 let tail: Vec<&str> = history.lines().rev().take(40).collect();
-                let tail: Vec<&str> = tail.into_iter().rev().collect();
+                let tail: Vec<&str> = tail
+                    .into_iter()
+                    .rev()
+                    .map(|l| l.get(..300).unwrap_or(l))
+                    .collect();
                 panic!(
                     "no new empty prompt within {timeout:?}; the screen shows:\n{screen}\nthe history ends:\n{}",
                     tail.join("\n")
