@@ -135,6 +135,8 @@ fn demonstrations_learn_show_and_save() {
     let mut s = loaded(dir.path(), "examples/dropoff_sketch.syn");
     let out = run(&mut s, "at 500 450");
     assert!(out.contains("E0801"), "unfilled holes cannot run: {out}");
+    let out = run(&mut s, "explain demos");
+    assert!(out.contains("no demonstrations"), "{out}");
     for (demo, n) in [
         (":demo 500 450 good \"on the sidewalk\"", 1),
         (":demo 700 500 good", 2),
@@ -162,6 +164,12 @@ fn demonstrations_learn_show_and_save() {
     assert!(!s.compiled().has_errors());
     assert_eq!(run(&mut s, "at 500 450"), "good (rule 2 of `is_dropoff`)\n");
     assert_eq!(run(&mut s, "at 100 350"), "bad (rule 3 of `is_dropoff`)\n");
+    let why = run(&mut s, "explain 100 350");
+    assert!(why.starts_with("(100, 350) is bad:\n"), "{why}");
+    assert!(why.contains("rule 3 gives bad"), "{why}");
+    let why = run(&mut s, "explain demos");
+    assert!(why.contains("gets 4 of 4 demonstrations right"), "{why}");
+    assert!(run(&mut s, "explain 5000 1").contains("outside"));
 
     let outputs = s.execute(":show", &AtomicBool::new(false));
     let Some(Output::Preview { path, map, summary }) = outputs.first() else {

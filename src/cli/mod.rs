@@ -6,12 +6,16 @@
 
 mod check;
 mod eval;
+mod explain;
 mod fmt;
 mod import_ssr;
 mod learn;
+mod lsp;
+mod perceive;
 mod repl;
 mod run;
 mod scenes;
+mod sketch;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -48,10 +52,18 @@ pub enum Command {
     Run(run::RunArgs),
     /// Fill a sketch's holes from demonstrations (MaxSMT) and write the learned program.
     Learn(learn::LearnArgs),
+    /// Why a pixel gets its label; why demonstrations are missed; maps of rules and margins.
+    Explain(explain::ExplainArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
     Eval(eval::EvalArgs),
+    /// Merge a sentence ("safe since it is on a sidewalk") into a program's sketch.
+    Sketch(sketch::SketchArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
     ImportSsr(import_ssr::ImportSsrArgs),
+    /// Run the language server on stdin/stdout (for editors).
+    Lsp(lsp::LspArgs),
+    /// Run ONNX perception models on a photo and write a scene directory.
+    Perceive(perceive::PerceiveArgs),
     /// An interactive session: load, define, evaluate at pixels, learn, explain, show, save.
     Repl(repl::ReplArgs),
 }
@@ -86,7 +98,11 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Explain(args) => explain::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
+        Command::Lsp(args) => lsp::run(args),
+        Command::Sketch(args) => sketch::run(args),
+        Command::Perceive(args) => perceive::run(args),
         Command::Repl(args) => repl::run(args),
     }
 }

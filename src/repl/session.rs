@@ -17,6 +17,7 @@ use crate::check::types::Type;
 use crate::demos::{self, Demo, DemoKind};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::{evaluate, hole_values};
+use crate::explain;
 use crate::fsutil::{read_text, write_atomic, ReadText};
 use crate::ir::lower;
 use crate::learn::{pick_preference, LearnOptions, LearnResult};
@@ -722,21 +723,54 @@ impl Session {
 
     // ------------------------------------------------------------------ explanations
 
+    /// The hole values the program runs with: learned ones, `None` for the others.
+    fn learned_values(&self) -> Vec<Option<f64>> {
+        self.compiled
+            .checked
+            .program
+            .holes
+            .holes
+            .iter()
+            .map(|h| h.learned.as_ref().map(|l| l.value))
+            .collect()
+    }
+
     fn explain_pixel(&self, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
-        let _ = (x, y);
-        Err(Diagnostic::error(
-            codes::UNSUPPORTED_FEATURE,
-            "explanations are not available in this build",
+        let (_, scene) = self.scene()?;
+        let pref = self.pref()?;
+        let explanation = explain::explain_pixel(
+            &self.compiled.checked.program,
+            &self.compiled.sources,
+            pref,
+            scene.as_ref(),
+            &self.learned_values(),
+            x,
+            y,
         )
-        .into())
+        .map_err(|d| self.reported(vec![d]))?;
+        Ok(vec![Output::Text(explanation.prose())])
     }
 
     fn explain_demos(&self) -> Result<Vec<Output>, Reported> {
-        Err(Diagnostic::error(
-            codes::UNSUPPORTED_FEATURE,
-            "explanations are not available in this build",
+        let pref = self.pref()?;
+        if self.demos.is_empty() {
+            return Err(Diagnostic::error(
+                codes::DEMOS_INVALID,
+                "there are no demonstrations to explain",
+            )
+            .with_hint("add some with `:demo X Y LABEL` or `:demos FILE`")
+            .into());
+        }
+        let explanation = explain::explain_demos(
+            &self.compiled.checked.program,
+            &self.compiled.sources,
+            pref,
+            &self.demos,
+            &self.scenes,
+            &self.learned_values(),
         )
-        .into())
+        .map_err(|d| self.reported(vec![d]))?;
+        Ok(vec![Output::Text(explanation.prose())])
     }
 
     // ------------------------------------------------------------------ completion

@@ -6,7 +6,7 @@
 //! - `depth`: optical depth in metres, `INFINITY` where unknown or above the horizon.
 //! - `slope`: degrees between the local surface normal and the vertical, from the 3-D
 //!   points of the depth map (central differences two pixels apart); 0 on the flat-ground
-//!   model and where a neighbour has no point.
+//!   model and where a neighbour has no depth measurement.
 //! - `distance_to(c)`: metres on the ground plane to the nearest ground point of class
 //!   `c`. Object classes contribute their *ground contact*: with the flat-ground model the
 //!   bottom pixel of every vertical run of mask pixels (where the object stands), with a
@@ -33,7 +33,7 @@ use std::fmt;
 use ndarray::Array2;
 
 use super::edt::Edt;
-use super::geometry::NO_CELL;
+use super::geometry::{NO_CELL, POLAR_RANGE_BITS};
 use super::{Scene, SceneError};
 
 /// The paper's neighbourhood for `is_in_the_way`: 1 m on each side.
@@ -130,48 +130,38 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, Sc
 }
 
 /// Pixels whose ground point stands for the object's position on the ground.
-fn contact_pixels(scene: &Scene, mask: &[bool]) -> Vec<u32> {
-    let (w, h) = (scene.width as usize, scene.height as usize);
+#[inline(never)] // keeps each field visible in profiles
+fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
     if scene.depth.is_some() {
-        return (0..mask.len())
-            .filter(|&i| mask[i])
-            .map(|i| i as u32)
-            .collect();
+        return pixels.to_vec();
     }
-    let mut out = Vec::new();
-    for y in 0..h {
-        let row = &mask[y * w..(y + 1) * w];
-        if y + 1 == h {
-            out.extend((0..w).filter(|&x| row[x]).map(|x| (y * w + x) as u32));
-        } else {
-            let below = &mask[(y + 1) * w..(y + 2) * w];
-            out.extend(
-                (0..w)
-                    .filter(|&x| row[x] && !below[x])
-                    .map(|x| (y * w + x) as u32),
-            );
-        }
-    }
-    out
+    // Flat ground: the bottom pixel of each vertical run (no mask pixel right below).
+    let w = scene.width as usize;
+    pixels
+        .iter()
+        .copied()
+        .filter(|&p| mask.get(p as usize + w).is_none_or(|&below| !below))
+        .collect()
 }
 
-/// The class's site pixels and, for objects, its mask (whose pixels read 0).
-fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, Option<&'a [bool]>) {
-    if let Some(mask) = scene.objects.get(class) {
-        return (contact_pixels(scene, mask), Some(mask));
+/// The class's site pixels and, for objects, its own pixels (which read 0).
+#[inline(never)] // keeps each field visible in profiles
+fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
+    if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
+        return (contact_pixels(scene, mask, pixels), pixels);
     }
     match scene.terrain_id(class) {
         Some(id) => (
-            (0..scene.terrain.len())
-                .filter(|&i| scene.terrain[i] == id)
-                .map(|i| i as u32)
+            (0..scene.terrain.len() as u32)
+                .filter(|&i| scene.terrain[i as usize] == id)
                 .collect(),
-            None,
+            &[],
         ),
-        None => (Vec::new(), None),
+        None => (Vec::new(), &[]),
     }
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
     let (sites, own) = class_sites(scene, class);
@@ -186,71 +176,98 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
             any = true;
         }
     }
-    let mut out = vec![f32::INFINITY; n];
-    if any {
-        let mut d2 = Vec::new();
-        Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d2);
-        for (o, &c) in out.iter_mut().zip(&g.cell) {
-            if c != NO_CELL {
-                *o = d2[c as usize].sqrt() * grid.cell;
-            }
+    if !any {
+        let mut out = vec![f32::INFINITY; n];
+        for &p in own {
+            out[p as usize] = 0.0;
         }
+        return out;
     }
-    if let Some(mask) = own {
-        for (o, &m) in out.iter_mut().zip(mask) {
-            if m {
-                *o = 0.0;
+    let mut d = Vec::new();
+    Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d);
+    // Metres once per cell, on the (smaller) grid rather than per pixel.
+    for v in &mut d {
+        *v = v.sqrt() * grid.cell;
+    }
+    let mut out: Vec<f32> = g
+        .cell
+        .iter()
+        .map(|&c| {
+            if c == NO_CELL {
+                f32::INFINITY
+            } else {
+                d[c as usize]
             }
-        }
+        })
+        .collect();
+    for &p in own {
+        out[p as usize] = 0.0;
     }
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
     let mut out = vec![f32::INFINITY; n];
-    let Some(mask) = scene.objects.get(class) else {
+    let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class))
+    else {
         return out;
     };
     let g = scene.geometry();
-    let pg = g.polar_grid;
-    // Nearest contact range per bin, then a suffix minimum along each direction.
-    let mut next = vec![f32::INFINITY; pg.na * pg.nr];
-    let mut any = false;
-    for p in contact_pixels(scene, mask) {
+    let nr = g.polar_grid.nr;
+    let split = |c: u32| {
+        (
+            (c >> POLAR_RANGE_BITS) as usize,
+            (c & ((1 << POLAR_RANGE_BITS) - 1)) as usize,
+        )
+    };
+    // Range columns only for the directions the object occupies (a person spans a few of
+    // hundreds): nearest contact range per bin, then a suffix minimum along each column.
+    let mut slot_of = vec![u32::MAX; g.polar_grid.na];
+    let mut columns: Vec<f32> = Vec::new();
+    for p in contact_pixels(scene, mask, pixels) {
         let c = g.polar[p as usize];
-        if c != NO_CELL {
-            let slot = &mut next[c as usize];
-            *slot = slot.min(g.range[p as usize]);
-            any = true;
+        if c == NO_CELL {
+            continue;
         }
+        let (a, r) = split(c);
+        if slot_of[a] == u32::MAX {
+            slot_of[a] = (columns.len() / nr) as u32;
+            columns.resize(columns.len() + nr, f32::INFINITY);
+        }
+        let v = &mut columns[slot_of[a] as usize * nr + r];
+        *v = v.min(g.range[p as usize]);
     }
-    if any {
-        for dir in next.chunks_exact_mut(pg.nr.max(1)) {
+    if !columns.is_empty() {
+        for column in columns.chunks_exact_mut(nr) {
             let mut best = f32::INFINITY;
-            for v in dir.iter_mut().rev() {
+            for v in column.iter_mut().rev() {
                 best = best.min(*v);
                 *v = best;
             }
         }
-        for i in 0..n {
-            let c = g.polar[i];
-            if c != NO_CELL {
-                let ahead = next[c as usize];
+        for ((o, &c), &range) in out.iter_mut().zip(&g.polar).zip(&g.range) {
+            if c == NO_CELL {
+                continue;
+            }
+            let (a, r) = split(c);
+            let slot = slot_of[a];
+            if slot != u32::MAX {
+                let ahead = columns[slot as usize * nr + r];
                 if ahead.is_finite() {
-                    out[i] = (ahead - g.range[i]).max(0.0);
+                    *o = (ahead - range).max(0.0);
                 }
             }
         }
     }
-    for (o, &m) in out.iter_mut().zip(mask) {
-        if m {
-            *o = 0.0;
-        }
+    for &p in pixels {
+        out[p as usize] = 0.0;
     }
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn in_the_way(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let n = w * h;
@@ -259,77 +276,128 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         .iter()
         .map(|&t| scene.traversable[t as usize])
         .collect();
-    for mask in scene.objects.values() {
-        for (f, &m) in free.iter_mut().zip(mask) {
-            *f &= !m;
+    for pixels in scene.object_pixels.values() {
+        for &p in pixels {
+            free[p as usize] = false;
         }
     }
     let g = scene.geometry();
     let cam = &scene.camera;
+    let k = cam.intrinsics;
+    // A pixel's point in camera coordinates is depth · (a, b, 1); the four neighbours are
+    // that plus fixed camera-frame vectors, so each costs one division, not a transform.
     let d = IN_THE_WAY_OFFSET_M;
-    let offsets = [[d, 0.0], [-d, 0.0], [0.0, d], [0.0, -d]];
-    let traversable_at = |p: [f32; 3]| -> bool {
-        let Some([u, v, _]) = cam.project(p) else {
-            return false;
-        };
-        let (u, v) = (u.round(), v.round());
-        if u < 0.0 || v < 0.0 || u >= w as f32 || v >= h as f32 {
-            return false;
-        }
-        free[v as usize * w + u as usize]
-    };
+    let offsets = [[d, 0.0, 0.0], [-d, 0.0, 0.0], [0.0, d, 0.0], [0.0, -d, 0.0]]
+        .map(|o| cam.rotate_to_camera(o));
+    let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+    let (wf, hf) = (w as f32, h as f32);
     let mut out = vec![0.0; n];
-    for i in 0..n {
-        if !g.gx[i].is_finite() {
-            continue;
-        }
-        let (x, y, z) = (g.gx[i], g.gy[i], g.gz[i]);
-        if offsets
-            .iter()
-            .all(|o| traversable_at([x + o[0], y + o[1], z]))
-        {
-            out[i] = 1.0;
+    for y in 0..h {
+        let b = (y as f32 - k.cy) / k.fy;
+        for (x, &ax) in a.iter().enumerate() {
+            let i = y * w + x;
+            if g.cell[i] == NO_CELL {
+                continue;
+            }
+            let t = g.depth[i];
+            let c = [t * ax, t * b, t];
+            let all_free = offsets.iter().all(|o| {
+                let z = c[2] + o[2];
+                if z <= 1e-4 {
+                    return false;
+                }
+                let inv = 1.0 / z;
+                // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
+                let u = k.fx * (c[0] + o[0]) * inv + k.cx + 0.5;
+                let v = k.fy * (c[1] + o[1]) * inv + k.cy + 0.5;
+                u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
+            });
+            if all_free {
+                out[i] = 1.0;
+            }
         }
     }
     out
 }
 
+#[inline(never)] // keeps each field visible in profiles
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let mut out = vec![0.0; w * h];
-    if scene.depth.is_none() {
+    let Some(depth) = &scene.depth else {
+        return out;
+    };
+    if w < 2 || h < 2 {
         return out;
     }
-    let g = scene.geometry();
+    // Camera-frame points depth · (a, b, 1); the normal is compared with the camera-frame
+    // vertical, so nothing is rotated per pixel.
+    let cam = &scene.camera;
+    let k = cam.intrinsics;
+    let up = cam.rotate_to_camera([0.0, 0.0, 1.0]);
+    let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+    let b: Vec<f32> = (0..h).map(|y| (y as f32 - k.cy) / k.fy).collect();
+    let point = |x: usize, y: usize| {
+        let t = depth[y * w + x];
+        [t * a[x], t * b[y], t]
+    };
     const STEP: usize = 2;
-    let point = |i: usize| [g.gx[i], g.gy[i], g.gz[i]];
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(STEP), (y + STEP).min(h - 1));
-        for x in 0..w {
+        let row = &mut out[y * w..(y + 1) * w];
+        for (x, o) in row.iter_mut().enumerate() {
             let (x0, x1) = (x.saturating_sub(STEP), (x + STEP).min(w - 1));
-            if x0 == x1 || y0 == y1 {
+            let finite = [
+                depth[y * w + x0],
+                depth[y * w + x1],
+                depth[y0 * w + x],
+                depth[y1 * w + x],
+            ]
+            .iter()
+            .all(|d| d.is_finite());
+            if !finite {
                 continue;
             }
-            let (l, r) = (point(y * w + x0), point(y * w + x1));
-            let (t, b) = (point(y0 * w + x), point(y1 * w + x));
-            let a = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
-            let c = [b[0] - t[0], b[1] - t[1], b[2] - t[2]];
+            let (l, r, t, bt) = (point(x0, y), point(x1, y), point(x, y0), point(x, y1));
+            let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
+            let q = [bt[0] - t[0], bt[1] - t[1], bt[2] - t[2]];
             let nrm = [
-                a[1] * c[2] - a[2] * c[1],
-                a[2] * c[0] - a[0] * c[2],
-                a[0] * c[1] - a[1] * c[0],
+                p[1] * q[2] - p[2] * q[1],
+                p[2] * q[0] - p[0] * q[2],
+                p[0] * q[1] - p[1] * q[0],
             ];
-            let horizontal = (nrm[0] * nrm[0] + nrm[1] * nrm[1]).sqrt();
-            let s = horizontal.atan2(nrm[2].abs()).to_degrees();
-            // NaN when a neighbour has no point: documented as 0.
+            let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
+            let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
+            let horizontal = (total - vertical * vertical).max(0.0).sqrt();
+            let s = atan2_deg(horizontal, vertical.abs());
             if s.is_finite() {
-                out[y * w + x] = s;
+                *o = s;
             }
         }
     }
     out
 }
 
+/// `atan2(y, x)` in degrees for `y, x ≥ 0`, within 0.01° of the exact value; several
+/// times faster than `f32::atan2`, which dominated the slope field.
+#[inline]
+fn atan2_deg(y: f32, x: f32) -> f32 {
+    let (lo, hi) = if y < x { (y, x) } else { (x, y) };
+    let r = lo / hi;
+    // Minimax polynomial for atan on [0, 1] (max error about 1e-5 rad).
+    let r2 = r * r;
+    let atan = r
+        * (0.999_866
+            + r2 * (-0.330_299_5 + r2 * (0.180_141 + r2 * (-0.085_133 + r2 * 0.020_835_1))));
+    let angle = if y < x {
+        atan
+    } else {
+        std::f32::consts::FRAC_PI_2 - atan
+    };
+    angle.to_degrees()
+}
+
+#[inline(never)] // keeps each field visible in profiles
 fn within_parking_lines(scene: &Scene) -> Vec<f32> {
     let n = scene.len();
     let mut out = vec![0.0; n];

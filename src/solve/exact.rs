@@ -14,6 +14,13 @@
 //! halves decide some atoms. The search is depth first, better bound first; the incumbent
 //! is seeded by coordinate ascent and replaced only on strict improvement.
 //!
+//! Probing (`solve::trim`) does what many levels of splitting would do over long work
+//! lists: at the root every hole's range is cut down, twice over, to the cells whose
+//! one-hole upper bound beats the incumbent, and a box with at least [`TRIM_FROM`]
+//! undecided constraints probes its split hole before splitting. Both halves of a split
+//! are evaluated in one pass over the parent's list, and constraints that do not mention
+//! the split hole are carried over without evaluation.
+//!
 //! Ties: among optimal points the reported one is the first reached in this deterministic
 //! order (the seed if it is optimal; otherwise the first optimal leaf, children with equal
 //! bounds visited lower cells first). `solve::values` then moves it inside its optimal
@@ -25,13 +32,18 @@ use rayon::prelude::*;
 
 use super::grid::{Compiled, Kind, Tri};
 use super::profile::{ascend, hard_part, objective, soft_part};
+use super::trim::trim;
 
 /// Undecided constraints inspected to choose a split.
-pub const SAMPLE: usize = 2048;
+pub const SAMPLE: usize = 512;
 /// Work lists longer than this are filtered in parallel.
 const PARALLEL_FROM: usize = 1 << 15;
+/// Boxes with at least this many undecided constraints probe their split hole first.
+pub const TRIM_FROM: usize = 2048;
+/// Rounds of probing every hole at the root.
+const TRIM_ROUNDS: usize = 2;
 /// Coordinate-ascent rounds for the seed.
-const SEED_ROUNDS: usize = 3;
+const SEED_ROUNDS: usize = 2;
 
 pub struct Outcome {
     /// The best point found, if any satisfies the hard constraints.
@@ -62,7 +74,7 @@ struct Refined {
 
 pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-    let seed = ascend(c, start, SEED_ROUNDS);
+    let seed = ascend(c, start, SEED_ROUNDS, deadline);
     let seed_key = objective(c, &seed);
     let mut point = None;
     let mut best = 0u64;
@@ -82,13 +94,37 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
         return outcome;
     }
 
-    let lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-    let hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
+    let mut lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
+    let mut hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
     let all: Vec<u32> = (0..c.cons.len() as u32).collect();
-    let root = refine(c, &all, &lo, &hi);
+    let mut root = refine(c, &all, &lo, &hi);
     if root.hard_false {
         outcome.optimal = true;
         return outcome;
+    }
+    if outcome.point.is_some() {
+        for _ in 0..TRIM_ROUNDS {
+            for h in 0..c.holes() {
+                if Instant::now() >= deadline {
+                    return outcome;
+                }
+                match trim(c, &lo, &hi, &root.list, root.sat, h, outcome.best) {
+                    Some((a, b)) => (lo[h], hi[h]) = (a, b),
+                    None => {
+                        // No point of the box beats the seed: it is optimal.
+                        outcome.optimal = true;
+                        return outcome;
+                    }
+                }
+            }
+            let sat = root.sat;
+            root = refine(c, &root.list, &lo, &hi);
+            root.sat += sat;
+            if root.hard_false {
+                outcome.optimal = true;
+                return outcome;
+            }
+        }
     }
     let mut stack = vec![Frame {
         lo,
@@ -97,7 +133,7 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
         sat: root.sat,
         unknown: root.unknown,
     }];
-    while let Some(f) = stack.pop() {
+    while let Some(mut f) = stack.pop() {
         outcome.nodes += 1;
         if Instant::now() >= deadline {
             return outcome;
@@ -111,13 +147,33 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
             outcome.point = Some(f.lo);
             continue;
         }
-        let (h, m) = choose_split(c, &f);
+        let (h, mut m) = choose_split(c, &f);
+        if f.list.len() >= TRIM_FROM && outcome.point.is_some() {
+            // Long work lists make deep splitting expensive; probe the hole first.
+            let Some((a, b)) = trim(c, &f.lo, &f.hi, &f.list, f.sat, h, outcome.best) else {
+                continue;
+            };
+            (f.lo[h], f.hi[h]) = (a, b);
+            if a == b {
+                let r = refine(c, &f.list, &f.lo, &f.hi);
+                let sat = f.sat + r.sat;
+                if !r.hard_false && !beaten(sat + r.unknown, &outcome) {
+                    stack.push(Frame {
+                        list: r.list,
+                        sat,
+                        unknown: r.unknown,
+                        ..f
+                    });
+                }
+                continue;
+            }
+            m = m.clamp(a + 1, b);
+        }
         let mut left_hi = f.hi.clone();
         left_hi[h] = m - 1;
         let mut right_lo = f.lo.clone();
         right_lo[h] = m;
-        let left = refine(c, &f.list, &f.lo, &left_hi);
-        let right = refine(c, &f.list, &right_lo, &f.hi);
+        let (left, right) = refine_split(c, &f.list, [(&f.lo, &left_hi), (&right_lo, &f.hi)], h, m);
         let mut children = Vec::with_capacity(2);
         for (r, lo, hi) in [
             (left, f.lo.clone(), left_hi),
@@ -193,6 +249,78 @@ fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
         r.hard_false |= p.hard_false;
     }
     r
+}
+
+/// Both halves of a split at once: each constraint is read once, and one that does not
+/// mention the split hole keeps its status without being evaluated.
+fn refine_split(
+    c: &Compiled,
+    list: &[u32],
+    boxes: [(&[u32], &[u32]); 2],
+    h: usize,
+    m: u32,
+) -> (Refined, Refined) {
+    let bit = 1u64 << (h % 64);
+    let one = |chunk: &[u32]| {
+        let mut out = [Refined::empty(), Refined::empty()];
+        for &i in chunk {
+            let con = c.cons[i as usize];
+            let truths = if con.mask & bit == 0 {
+                (Tri::Unknown, Tri::Unknown)
+            } else {
+                c.eval_split(&con, boxes, h as u32, m)
+            };
+            for (r, t) in out.iter_mut().zip([truths.0, truths.1]) {
+                r.record(i, &con, t);
+            }
+        }
+        out
+    };
+    if list.len() < PARALLEL_FROM {
+        let [l, r] = one(list);
+        return (l, r);
+    }
+    let parts: Vec<[Refined; 2]> = list.par_chunks(PARALLEL_FROM / 4).map(one).collect();
+    let mut out = [Refined::empty(), Refined::empty()];
+    for part in parts {
+        for (o, p) in out.iter_mut().zip(part) {
+            o.absorb(p);
+        }
+    }
+    let [l, r] = out;
+    (l, r)
+}
+
+impl Refined {
+    fn empty() -> Refined {
+        Refined {
+            list: Vec::new(),
+            sat: 0,
+            unknown: 0,
+            hard_false: false,
+        }
+    }
+
+    fn record(&mut self, i: u32, con: &super::grid::Constraint, t: Tri) {
+        match t {
+            Tri::True if !con.hard => self.sat += con.weight,
+            Tri::True => {}
+            Tri::False => self.hard_false |= con.hard,
+            Tri::Unknown => {
+                self.list.push(i);
+                if !con.hard {
+                    self.unknown += con.weight;
+                }
+            }
+        }
+    }
+
+    fn absorb(&mut self, p: Refined) {
+        self.list.extend(p.list);
+        self.sat += p.sat;
+        self.unknown += p.unknown;
+        self.hard_false |= p.hard_false;
+    }
 }
 
 /// The hole to split and the first cell of the right half (`lo[h] < m <= hi[h]`).

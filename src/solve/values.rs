@@ -10,9 +10,11 @@
 //!   data rather than sit on a demonstration's exact value:
 //!   - both ends finite: the midpoint (a single-point interval, as from `==`, gives that
 //!     point);
-//!   - one end infinite: the finite end itself when it is closed (the deciding atom is
-//!     non-strict, e.g. `x >= 3` keeps `3`), else the finite end moved inwards by the margin
-//!     `max(1, |end| / 10)`;
+//!   - one end infinite: the finite end moved inwards by the margin `max(1, |end| / 10)`,
+//!     whether the end is closed or open: the finite end is a demonstration's own value,
+//!     and a threshold sitting on it classifies the next, slightly different location by
+//!     chance (leave-one-out on the paper's 29 demonstrations: 21 of 29 with the margin,
+//!     20 with closed ends kept on the data point);
 //!   - both ends infinite (no constraint cares): `0`;
 //!   - an end that is only a hole bound (no constraint compares the hole with that
 //!     constant) counts as infinite here, so a bound of 90° does not drag a slope threshold
@@ -22,6 +24,8 @@
 //! keeps the objective (the value is inside the run); rounds repeat until no hole moves
 //! (at most [`MAX_ROUNDS`]), so the final point is as optimal as the input and every value
 //! lies inside its reported interval.
+
+use std::time::Instant;
 
 use super::grid::Compiled;
 use super::problem::Interval;
@@ -34,7 +38,11 @@ pub struct Placed {
     pub intervals: Vec<Interval>,
 }
 
-pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
+/// Places values and intervals (see the module docs). Past `deadline` no new round
+/// starts; the first round always runs, so every hole gets an interval, but after a cut
+/// the intervals of holes visited early were computed with the later holes where they
+/// were then (the values still keep the objective, and each lies in its interval).
+pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
     let n = c.holes();
     let mut values = vec![0.0; n];
     let mut intervals = vec![
@@ -81,7 +89,7 @@ pub fn place(c: &Compiled, mut point: Vec<u32>) -> Placed {
             point[h] = cell;
             values[h] = v;
         }
-        if !moved {
+        if !moved || Instant::now() >= deadline {
             break;
         }
     }
@@ -149,9 +157,7 @@ pub fn choose(iv: &Interval) -> f64 {
     match (iv.lo.is_finite(), iv.hi.is_finite()) {
         (true, true) if iv.lo == iv.hi => iv.lo,
         (true, true) => iv.lo / 2.0 + iv.hi / 2.0,
-        (true, false) if iv.lo_closed => iv.lo,
         (true, false) => iv.lo + margin(iv.lo),
-        (false, true) if iv.hi_closed => iv.hi,
         (false, true) => iv.hi - margin(iv.hi),
         (false, false) => 0.0,
     }
@@ -194,7 +200,7 @@ mod tests {
         };
         assert_eq!(choose(&iv(1.0, false, 3.0, false)), 2.0);
         assert_eq!(choose(&iv(4.0, true, 4.0, true)), 4.0);
-        assert_eq!(choose(&iv(3.0, true, f64::INFINITY, false)), 3.0);
+        assert_eq!(choose(&iv(3.0, true, f64::INFINITY, false)), 4.0);
         assert_eq!(choose(&iv(3.0, false, f64::INFINITY, false)), 4.0);
         assert_eq!(choose(&iv(f64::NEG_INFINITY, false, 50.0, false)), 45.0);
         assert_eq!(
