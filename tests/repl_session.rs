@@ -269,7 +269,16 @@ fn commands_without_a_program_or_scene_say_what_is_missing() {
 #[test]
 fn garbage_never_panics() {
     let dir = tempfile::tempdir().unwrap();
-    let mut s = loaded(dir.path(), "examples/dropoff.syn");
+    // A copy, and no piece names a relative file: whatever `:save` or `:demos save` the
+    // pieces make up must not write into the repository.
+    let program = dir.path().join("dropoff.syn");
+    std::fs::copy(root().join("examples/dropoff.syn"), &program).unwrap();
+    let mut s = session(dir.path());
+    run(&mut s, &format!(":load {}", program.display()));
+    run(
+        &mut s,
+        &format!(":scene {}", root().join("examples/scenes/campus").display()),
+    );
     let pieces = [
         ":",
         "::",
@@ -305,7 +314,7 @@ fn garbage_never_panics() {
         "1e999",
         "0.0.0",
         ":type",
-        ":demos save",
+        ":demos save /nonexistent/dir/",
         ":load",
         ":scene",
         "explain",
