@@ -354,3 +354,31 @@ fn garbage_never_panics() {
     s.execute(&format!(":type {deep}"), &never);
     assert_eq!(run(&mut s, ":type slope"), "slope : degrees\n");
 }
+
+#[test]
+fn sentences_extend_the_sketch() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    run(
+        &mut s,
+        "domain { objects person, car terrains sidewalk, grass, tiles }",
+    );
+    run(
+        &mut s,
+        "preference is_safe -> {safe, unsafe} { unsafe otherwise }",
+    );
+    let out = run(
+        &mut s,
+        ":says \"safe since it is on a sidewalk and far from people\"",
+    );
+    assert_eq!(
+        out,
+        "added rule 1: when is_on(sidewalk) and is_far_away_from(person, ?d_person)\n"
+    );
+    assert!(s.is_dirty());
+    assert_eq!(run(&mut s, ":type ?d_person"), "?d_person : meters\n");
+    let out = run(&mut s, ":says \"safe because it is in the shade\"");
+    assert!(out.contains("in the shade"), "{out}");
+    assert!(out.contains("define each as a concept"), "{out}");
+    assert!(run(&mut s, ":says").contains("usage"));
+}

@@ -30,6 +30,8 @@ pub enum Command {
     /// An expression typed without a pixel: its type is shown.
     Expr(String),
     Define(String),
+    /// `:says "SENTENCE"`: merge an explanation into the sketch.
+    Says(String),
     Preference(Option<String>),
     Learn,
     ExplainPixel {
@@ -80,6 +82,10 @@ pub fn parse(input: &str) -> Command {
         ":show" => no_arg(rest, ":show", Command::Show),
         ":save" | ":w" => Command::Save((!rest.is_empty()).then(|| rest.to_string())),
         ":program" | ":p" => no_arg(rest, ":program", Command::Program),
+        ":says" => match rest.strip_prefix('"').and_then(|s| s.strip_suffix('"')) {
+            Some(sentence) if !sentence.trim().is_empty() => Command::Says(sentence.to_string()),
+            _ => Command::Invalid("usage: :says \"SENTENCE\" (in quotes)".into()),
+        },
         ":pref" => Command::Preference((!rest.is_empty()).then(|| rest.to_string())),
         ":learn" | "learn" => no_arg(rest, "learn", Command::Learn),
         ":explain" | "explain" => parse_explain(rest),
@@ -185,6 +191,11 @@ mod tests {
         assert_eq!(parse(":load a.syn"), Command::Load("a.syn".into()));
         assert_eq!(parse("  "), Command::Nothing);
         assert_eq!(parse(":quit!"), Command::Quit { force: true });
+        assert_eq!(
+            parse(":says \"safe since it is on a sidewalk\""),
+            Command::Says("safe since it is on a sidewalk".into())
+        );
+        assert!(matches!(parse(":says unquoted"), Command::Invalid(_)));
         assert_eq!(parse("learn"), Command::Learn);
         assert_eq!(parse("explain demos"), Command::ExplainDemos);
         assert_eq!(parse("explain 3 4"), Command::ExplainPixel { x: 3, y: 4 });

@@ -9,6 +9,7 @@ pub const ENTRIES: &[(&str, &str, &str)] = &[
     (":type", ":type EXPR", "Show the type of an expression (bool, meters, degrees, …)."),
     ("at", "[EXPR] at X Y", "Evaluate EXPR (or, without one, the preference) at pixel (X, Y) of the current scene."),
     ("define", "concept … | preference … | domain … | learned …", "Typing a definition adds it, or replaces the one with the same name; the program is checked again."),
+    (":says", ":says \"SENTENCE\"", "Merge an explanation (\"safe since it is on a sidewalk\") into the sketch: new conditions and holes to learn."),
     (":pref", ":pref [NAME]", "Choose which preference `at`, learn, explain and :show use (without NAME: show the choice)."),
     (":learn", "learn", "Learn the holes from the demonstrations (MaxSMT). Ctrl-C cancels and keeps the previous program."),
     (":explain", "explain X Y | explain demos", "Say why pixel (X, Y) gets its label, or how the program does on each demonstration."),

@@ -5,7 +5,8 @@
 //! front end (history, multi-line input, completion, highlighting, Ctrl-C). Pieces:
 //! [`command`] reads an entry, [`input`] decides when an entry is complete, [`probe`]
 //! types and evaluates typed expressions, [`pixel`] evaluates one pixel, [`program_text`]
-//! splices definitions into the program text, [`learn_job`] learns on a worker thread.
+//! splices definitions into the program text, [`says`] merges a sentence into the sketch,
+//! [`learn_job`] learns on a worker thread.
 
 pub mod command;
 pub mod demo_file;
@@ -17,6 +18,7 @@ pub mod output;
 pub mod pixel;
 pub mod probe;
 pub mod program_text;
+pub mod says;
 pub mod session;
 pub mod terminal;
 

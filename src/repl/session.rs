@@ -30,8 +30,10 @@ use crate::repl::output::{Output, Reported};
 use crate::repl::pixel::{label_at, node_values};
 use crate::repl::probe::{self, SessionModule};
 use crate::repl::program_text::{self, Change};
+use crate::repl::says;
 use crate::scene::Scene;
 use crate::scene_dirs::SceneDirs;
+use crate::sketch::library_dir;
 use crate::solve::Limits;
 use crate::source::SourceMap;
 use crate::syntax::ast::Item;
@@ -146,6 +148,7 @@ impl Session {
             Command::Type(expr) | Command::Expr(expr) => self.type_of(&expr),
             Command::At { expr, x, y } => self.at(expr.as_deref(), x, y),
             Command::Define(text) => self.define(&text),
+            Command::Says(sentence) => self.says(&sentence),
             Command::Preference(name) => self.choose_preference(name),
             Command::Learn => self.learn(cancel),
             Command::ExplainPixel { x, y } => self.explain_pixel(x, y),
@@ -177,8 +180,23 @@ impl Session {
                 .as_ref()
                 .and_then(|p| p.parent())
                 .map(Path::to_path_buf),
-            library_dirs: self.options.library_dirs.clone(),
+            library_dirs: self.library_dirs(),
         }
+    }
+
+    /// `--lib` directories with the concept library first (as `synapse sketch` uses
+    /// them), so imports a `:says` update adds resolve.
+    fn library_dirs(&self) -> Vec<PathBuf> {
+        let concepts = library_dir(&self.options.library_dirs);
+        let mut dirs = vec![concepts.clone()];
+        dirs.extend(
+            self.options
+                .library_dirs
+                .iter()
+                .filter(|d| **d != concepts)
+                .cloned(),
+        );
+        dirs
     }
 
     /// Replaces the program text and re-checks it; the scene is re-validated when the
@@ -331,6 +349,29 @@ impl Session {
             out.insert(0, Output::Diagnostics(self.reported(new)));
         }
         out.insert(0, Output::Text(messages.join("\n")));
+        Ok(out)
+    }
+
+    fn says(&mut self, sentence: &str) -> Result<Vec<Output>, Reported> {
+        self.checked_program()?;
+        let library = library_dir(&self.options.library_dirs);
+        let said = says::says(
+            &self.compiled,
+            &self.module(),
+            self.preference.as_deref(),
+            sentence,
+            &library,
+        )
+        .map_err(|d| self.reported(vec![d]))?;
+        let mut out = vec![Output::Text(said.change)];
+        if !said.unknown.is_empty() {
+            out.push(Output::Text(format!(
+                "words not understood: {}",
+                said.unknown.join(", ")
+            )));
+        }
+        out.extend(self.set_text(said.text));
+        self.dirty = true;
         Ok(out)
     }
 
