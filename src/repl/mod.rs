@@ -3,12 +3,13 @@
 //! The core is [`Session`]: it takes the text of one entry and returns [`Output`]s, with
 //! no terminal in sight, so tests drive it directly. [`terminal`] is the thin rustyline
 //! front end (history, multi-line input, completion, highlighting, Ctrl-C). Pieces:
-//! [`command`] reads an entry, [`input`] decides when an entry is complete, [`probe`]
+//! [`command`] reads an entry, [`complete`] completes words, [`input`] decides when an entry is complete, [`probe`]
 //! types and evaluates typed expressions, [`pixel`] evaluates one pixel, [`program_text`]
 //! splices definitions into the program text, [`says`] merges a sentence into the sketch,
 //! [`learn_job`] learns on a worker thread.
 
 pub mod command;
+pub mod complete;
 pub mod demo_file;
 pub mod help;
 pub mod highlight;

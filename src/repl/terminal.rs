@@ -19,6 +19,7 @@ use rustyline::history::FileHistory;
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
 use rustyline::{Config, Context, Editor, Helper};
 
+use crate::repl::complete::{complete, wants_file};
 use crate::repl::highlight::highlight;
 use crate::repl::input::is_complete;
 use crate::repl::{Output, Session, SessionOptions};
@@ -54,30 +55,15 @@ impl Completer for ReplHelper {
         ctx: &Context<'_>,
     ) -> rustyline::Result<(usize, Vec<Pair>)> {
         let before = line.get(..pos).unwrap_or(line);
-        let first = before.split_whitespace().next().unwrap_or("");
-        if matches!(first, ":load" | ":scene" | ":demos" | ":save") && before.contains(' ') {
+        if wants_file(before) {
             return self.files.complete(line, pos, ctx);
         }
-        let start = before
-            .rfind(|c: char| !(c.is_alphanumeric() || matches!(c, '_' | '?' | ':' | '!')))
-            .map(|i| i + before[i..].chars().next().map(char::len_utf8).unwrap_or(1))
-            .unwrap_or(0);
-        let word = &before[start..];
-        if word.is_empty() {
-            return Ok((pos, Vec::new()));
-        }
-        let candidates = self
-            .words
-            .iter()
-            .filter(|w| w.starts_with(word) && (!w.starts_with(':') || start == 0))
-            .map(|w| Pair {
-                display: w.clone(),
-                // A command is followed by its argument.
-                replacement: if w.starts_with(':') {
-                    format!("{w} ")
-                } else {
-                    w.clone()
-                },
+        let (start, found) = complete(&self.words, before);
+        let candidates = found
+            .into_iter()
+            .map(|(display, replacement)| Pair {
+                display,
+                replacement,
             })
             .collect();
         Ok((start, candidates))
