@@ -34,41 +34,96 @@ pub fn learn_cancellable(
     options: LearnOptions,
     cancel: &AtomicBool,
 ) -> LearnEnd {
+    let work = move || {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            learn(&program, pref, &demos, &scenes, &options)
+        }))
+        .unwrap_or_else(|_| {
+            Err(Diagnostic::error(
+                codes::SOLVER_FAILED,
+                "the learner stopped with an internal error",
+            ))
+        })
+    };
+    match run_cancellable(work, cancel) {
+        Ok(Some(result)) => LearnEnd::Done(Box::new(result)),
+        Ok(None) => LearnEnd::Cancelled,
+        Err(message) => LearnEnd::Done(Box::new(Err(Diagnostic::error(
+            codes::SOLVER_FAILED,
+            message,
+        )))),
+    }
+}
+
+/// Runs `work` on a worker thread and waits for it; `Ok(None)` as soon as `cancel` is
+/// set (the worker is left to finish on its own), `Err` when the worker cannot start or
+/// dies without an answer.
+pub fn run_cancellable<T: Send + 'static>(
+    work: impl FnOnce() -> T + Send + 'static,
+    cancel: &AtomicBool,
+) -> Result<Option<T>, String> {
     let (tx, rx) = mpsc::channel();
-    let spawned = std::thread::Builder::new()
+    std::thread::Builder::new()
         .name("synapse-learn".into())
         .spawn(move || {
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                learn(&program, pref, &demos, &scenes, &options)
-            }))
-            .unwrap_or_else(|_| {
-                Err(Diagnostic::error(
-                    codes::SOLVER_FAILED,
-                    "the learner stopped with an internal error",
-                ))
-            });
             // The receiver is gone when the wait was cancelled: nobody wants the result.
-            let _ = tx.send(result);
-        });
-    if let Err(e) = spawned {
-        return LearnEnd::Done(Box::new(Err(Diagnostic::error(
-            codes::SOLVER_FAILED,
-            format!("cannot start the learner: {e}"),
-        ))));
-    }
+            let _ = tx.send(work());
+        })
+        .map_err(|e| format!("cannot start the learner: {e}"))?;
     loop {
         if cancel.load(Ordering::SeqCst) {
-            return LearnEnd::Cancelled;
+            return Ok(None);
         }
         match rx.recv_timeout(POLL) {
-            Ok(result) => return LearnEnd::Done(Box::new(result)),
+            Ok(result) => return Ok(Some(result)),
             Err(mpsc::RecvTimeoutError::Timeout) => {}
             Err(mpsc::RecvTimeoutError::Disconnected) => {
-                return LearnEnd::Done(Box::new(Err(Diagnostic::error(
-                    codes::SOLVER_FAILED,
-                    "the learner stopped without an answer",
-                ))))
+                return Err("the learner stopped without an answer".into())
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+
+    #[test]
+    fn finished_work_is_returned() {
+        let never = AtomicBool::new(false);
+        assert_eq!(run_cancellable(|| 42, &never), Ok(Some(42)));
+    }
+
+    /// The worker blocks until the test lets it go, which it does only after the wait
+    /// returned: the wait cannot have ended by the work finishing.
+    #[test]
+    fn cancelling_stops_the_wait_not_the_worker() {
+        let (release, blocked) = mpsc::channel::<()>();
+        let finished = Arc::new(AtomicBool::new(false));
+        let done = finished.clone();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let setter = cancel.clone();
+        let canceller = std::thread::spawn(move || setter.store(true, Ordering::SeqCst));
+        let result = run_cancellable(
+            move || {
+                let _ = blocked.recv();
+                done.store(true, Ordering::SeqCst);
+                7
+            },
+            &cancel,
+        );
+        canceller.join().unwrap();
+        assert_eq!(result, Ok(None));
+        assert!(!finished.load(Ordering::SeqCst));
+        release.send(()).unwrap();
+    }
+
+    #[test]
+    fn a_worker_that_dies_is_an_error() {
+        let never = AtomicBool::new(false);
+        let result: Result<Option<()>, String> =
+            run_cancellable(|| panic!("the worker fails"), &never);
+        assert!(result.is_err());
     }
 }
