@@ -148,6 +148,10 @@ fn run_line(session: &mut Session, line: &str, color: bool) -> bool {
             "internal error while running this command (a bug); the session goes on".into(),
         )]
     });
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        // The terminal echoed `^C` where the cursor was; answer on a line of its own.
+        println!();
+    }
     print(&outputs, color);
     outputs.iter().any(|o| matches!(o, Output::Quit))
 }
