@@ -12,6 +12,7 @@ mod import_ssr;
 mod learn;
 mod lsp;
 mod perceive;
+mod repl;
 mod run;
 mod scenes;
 mod sketch;
@@ -63,6 +64,8 @@ pub enum Command {
     Lsp(lsp::LspArgs),
     /// Run ONNX perception models on a photo and write a scene directory.
     Perceive(perceive::PerceiveArgs),
+    /// An interactive session: load, define, evaluate at pixels, learn, explain, show, save.
+    Repl(repl::ReplArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -100,6 +103,7 @@ pub fn main() -> i32 {
         Command::Lsp(args) => lsp::run(args),
         Command::Sketch(args) => sketch::run(args),
         Command::Perceive(args) => perceive::run(args),
+        Command::Repl(args) => repl::run(args),
     }
 }
 
