@@ -563,13 +563,32 @@ impl Editor<'_, '_> {
     fn insert_rule(&mut self, text: &str, pref: &Preference, rule: &str) -> usize {
         let at_otherwise = pref.rules.iter().position(|r| r.condition.is_none());
         let index = at_otherwise.unwrap_or(pref.rules.len());
-        let at = match (index.checked_sub(1).map(|i| &pref.rules[i]), at_otherwise) {
-            (Some(prev), _) => after_line(text, prev.span.end),
-            (None, Some(o)) => line_start(text, pref.rules[o].span.start),
+        // Rules usually sit one per line, but a preference may be written on one line
+        // (`{ unsafe otherwise }`): then the new rule goes right next to its neighbour
+        // rather than at a line boundary outside the block (the formatter lays it out).
+        let (at, edit) = match (index.checked_sub(1).map(|i| &pref.rules[i]), at_otherwise) {
+            (Some(prev), _) => {
+                let end = prev.span.end;
+                let rest = &text[end..after_line(text, end)];
+                if rest.trim().is_empty() || rest.trim_start().starts_with("//") {
+                    (after_line(text, end), format!("{rule}\n"))
+                } else {
+                    (end, format!("\n{rule}"))
+                }
+            }
+            (None, Some(o)) => {
+                let start = pref.rules[o].span.start;
+                let ls = line_start(text, start);
+                if text[ls..start].trim().is_empty() {
+                    (ls, format!("{rule}\n"))
+                } else {
+                    (start, format!("{}\n", rule.trim_start()))
+                }
+            }
             // No rules at all: before the closing brace.
-            (None, None) => pref.span.end.saturating_sub(1),
+            (None, None) => (pref.span.end.saturating_sub(1), format!("{rule}\n")),
         };
-        self.edits.push((at..at, format!("{rule}\n")));
+        self.edits.push((at..at, edit));
         index
     }
 
@@ -704,6 +723,22 @@ mod tests {
                 .contains("and is_far_away_from(pole, ?d_pole) and not is_in_front_of"),
             "{}",
             u.text
+        );
+    }
+
+    #[test]
+    fn a_preference_on_one_line_gets_its_rule_inside_the_block() {
+        let one_line = "domain {\n    objects  car, person\n    terrains sidewalk, road\n}\n\npreference is_safe -> {safe, unsafe} { unsafe otherwise }\n";
+        let u = update(
+            one_line,
+            "It is safe because it is on the sidewalk and far from cars.",
+            "safe",
+        );
+        let r = rules(&u.text);
+        assert!(r.contains("safe   when is_on(sidewalk)"), "{r}");
+        assert!(
+            r.find("is_on(sidewalk)").unwrap() < r.find("unsafe otherwise").unwrap(),
+            "{r}"
         );
     }
 
