@@ -1,7 +1,9 @@
 //! Parameter synthesis (the paper's Algorithm 3): a sketch + demonstrations → hole values.
 //!
 //! Each labelled pixel of each demonstration is partially evaluated to a residual formula
-//! over the holes ([`crate::partial`]); identical residuals are merged with summed weights;
+//! over the holes ([`crate::partial`]); identical residuals are merged with summed weights
+//! (a pixel whose residual key, [`crate::partial::KeyScratch`], was seen before only adds
+//! its weight, so whole masks build one formula per distinct residual);
 //! the MaxSMT problem goes to [`crate::solve`]. Holes measured in metres or degrees are
 //! bounded below by 0 unless the program bounds them; a program's own `?d in lo..hi` bounds
 //! are hard constraints.
@@ -21,7 +23,7 @@ use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::FeatureSource;
 use crate::holes::HoleId;
 use crate::ir::{lower, Lowered};
-use crate::partial::PartialEvaluator;
+use crate::partial::{KeyScratch, PartialEvaluator};
 use crate::solve::{self, Backend, HoleSpec, Interval, Limits, Merger, Problem, Solution};
 
 /// Opens the scene of a pixel demonstration.
@@ -155,6 +157,8 @@ pub fn build_residuals(
         .map(|(i, l)| (l.as_str(), i))
         .collect();
     let mut merger = Merger::new();
+    let mut scratch = KeyScratch::new();
+    let mut seen: HashMap<Box<[u64]>, usize> = HashMap::new();
     let mut demo_constraints = Vec::with_capacity(demos.len());
     let mut labelled_pixels = 0usize;
     let n = demos.len();
@@ -195,9 +199,27 @@ pub fn build_residuals(
                         ));
                     }
                     let pixel = *y as usize * fields.width + *x as usize;
-                    let formula =
-                        evaluator.residual(&fields, pixel, label_index[label.as_str()])?;
-                    *counts.entry(merger.add(&formula, weight, i)).or_default() += 1;
+                    let label = label_index[label.as_str()];
+                    // Pixels whose residuals are known equal skip partial evaluation and
+                    // merging (see `partial::KeyScratch`); the rest take the general path.
+                    let keyed = scratch.compute(&evaluator, &fields, pixel, label);
+                    let known = if keyed {
+                        seen.get(scratch.key()).copied()
+                    } else {
+                        None
+                    };
+                    let index = match known {
+                        Some(index) if merger.add_weight(index, weight) => index,
+                        _ => {
+                            let formula = evaluator.residual(&fields, pixel, label)?;
+                            let index = merger.add_owned(formula, weight, i);
+                            if keyed {
+                                seen.insert(scratch.key().into(), index);
+                            }
+                            index
+                        }
+                    };
+                    *counts.entry(index).or_default() += 1;
                     labelled_pixels += 1;
                 }
             }

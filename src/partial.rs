@@ -8,6 +8,8 @@
 //! pixel exactly one label, ⟦π⟧^r already implies ¬⟦π⟧^i for every other label i, so the
 //! paper's extra conjuncts are implied and not added.
 
+mod key;
+
 use std::collections::HashMap;
 
 use crate::diagnostics::{codes, Diagnostic};
@@ -16,6 +18,8 @@ use crate::holes::HoleId;
 use crate::ir::{Lowered, Node};
 use crate::solve::{Atom, Cmp, Formula};
 use crate::syntax::ast::{ArithOp, CmpOp};
+
+pub use key::KeyScratch;
 
 /// A node's value at one pixel.
 #[derive(Debug, Clone)]

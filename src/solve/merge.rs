@@ -58,6 +58,19 @@ impl Merger {
         i
     }
 
+    /// Adds `weight` to constraint `index` (one returned by an `add`), for callers that
+    /// know a residual equals one already added without building it again.
+    /// Returns `false`, changing nothing, when there is no such constraint.
+    pub fn add_weight(&mut self, index: usize, weight: u64) -> bool {
+        match self.soft.get_mut(index) {
+            Some(s) => {
+                s.weight = s.weight.saturating_add(weight);
+                true
+            }
+            None => false,
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.soft.len()
     }

@@ -1,0 +1,268 @@
+//! The whole learning pipeline on whole labelled masks: partial evaluation + merge + solve.
+//!
+//! `cargo bench --bench learn`. Scenes come from the project's generator, labelled on every
+//! pixel (`Labelling::Mask { stride: 1 }`) by `examples/pixel_learning/truth.syn`; the
+//! sketch is `examples/pixel_learning/sketch.syn`. Sizes: 10³, 10⁴, 10⁵ and ≈10⁶ labelled
+//! pixels (the last is 4 scenes of 640×400). Scenes are loaded and their feature fields
+//! computed before timing (fields have their own bench, `features`), so the timed work is
+//! what `learn` adds on top of perception. Goal (issue 4): ≤ 2 s at 10⁶ pixels.
+//!
+//! Times are the process's CPU time (Linux `CLOCK_PROCESS_CPUTIME_ID`: the exact solver
+//! filters long work lists on rayon's threads, and their time counts too), which stays
+//! meaningful on a machine shared with other jobs. Before timing, each size prints one
+//! run's breakdown to stderr — the general partial evaluator on every pixel (what
+//! `build_residuals` did before residual keys), `build_residuals` itself (keyed partial
+//! evaluation + merge), solve, and the objective — so the phases can be compared.
+
+use std::collections::HashMap;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use synapse::check::program::Program;
+use synapse::demos::{Demo, DemoKind};
+use synapse::diagnostics::Diagnostic;
+use synapse::eval::FeatureSource;
+use synapse::ir::lower;
+use synapse::learn::{build_residuals, learn, LearnOptions, SceneProvider};
+use synapse::load::compile_str;
+use synapse::partial::PartialEvaluator;
+use synapse::scene::Scene;
+use synapse::solve::{solve, Backend};
+use synapse::synthetic::{make_demos, Labelling};
+
+/// CPU time of the whole process, in nanoseconds.
+#[cfg(target_os = "linux")]
+fn process_cpu_ns() -> u64 {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+#[cfg(not(target_os = "linux"))]
+fn process_cpu_ns() -> u64 {
+    use std::sync::OnceLock;
+    static START: OnceLock<std::time::Instant> = OnceLock::new();
+    START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_nanos() as u64
+}
+
+struct CpuTime;
+struct Nanos;
+
+impl ValueFormatter for Nanos {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (div, unit) = if typical >= 1e6 {
+            (1e6, "ms (cpu)")
+        } else {
+            (1e3, "µs (cpu)")
+        };
+        values.iter_mut().for_each(|v| *v /= div);
+        unit
+    }
+    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
+        "ns (cpu)"
+    }
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        process_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        process_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &Nanos
+    }
+}
+
+/// Scenes loaded once, their fields cached across iterations.
+struct Loaded(HashMap<PathBuf, Arc<Scene>>);
+
+impl SceneProvider for Loaded {
+    fn open(&self, dir: &Path) -> Result<Box<dyn FeatureSource + '_>, Diagnostic> {
+        let scene = self.0.get(dir).cloned().ok_or_else(|| {
+            Diagnostic::error(
+                synapse::diagnostics::codes::DEMOS_INVALID,
+                format!("scene {} was not loaded", dir.display()),
+            )
+        })?;
+        Ok(Box::new(scene))
+    }
+}
+
+struct Setup {
+    sketch: Program,
+    demos: Vec<Demo>,
+    scenes: Loaded,
+    pixels: usize,
+    _dir: tempfile::TempDir,
+}
+
+fn program(name: &str, text: &str) -> Program {
+    let c = compile_str(name, text);
+    assert!(!c.has_errors(), "{name}: {:?}", c.diagnostics);
+    c.checked.program
+}
+
+/// `n` scenes of `w`×`h`, every pixel labelled by the truth program.
+fn setup(n: usize, (w, h): (u32, u32)) -> Setup {
+    let truth = program(
+        "truth.syn",
+        include_str!("../examples/pixel_learning/truth.syn"),
+    );
+    let sketch = program(
+        "sketch.syn",
+        include_str!("../examples/pixel_learning/sketch.syn"),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = make_demos(
+        &truth,
+        dir.path(),
+        n,
+        (w, h),
+        300,
+        Labelling::Mask { stride: 1 },
+    )
+    .unwrap();
+    let path = dir.path().join("demos.toml");
+    std::fs::write(&path, toml::to_string(&file).unwrap()).unwrap();
+    let labels = sketch.preferences[0].labels.clone();
+    let demos = synapse::demos::load(&path, &labels).unwrap();
+    let mut scenes = HashMap::new();
+    let mut pixels = 0;
+    for d in &demos {
+        if let DemoKind::Pixels {
+            scene, pixels: px, ..
+        } = &d.kind
+        {
+            pixels += px.len();
+            scenes
+                .entry(scene.clone())
+                .or_insert_with(|| Arc::new(Scene::load(scene, None).unwrap()));
+        }
+    }
+    let s = Setup {
+        sketch,
+        demos,
+        scenes: Loaded(scenes),
+        pixels,
+        _dir: dir,
+    };
+    // Computes and caches every field the sketch reads.
+    let lowered = lower(&s.sketch, 0).unwrap();
+    build_residuals(
+        &s.sketch,
+        &lowered,
+        &s.demos,
+        &s.scenes,
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    s
+}
+
+/// The general path of partial evaluation alone (no keys, no merge): every labelled
+/// pixel's residual formula, built and dropped.
+fn partial_only(s: &Setup) {
+    let lowered = lower(&s.sketch, 0).unwrap();
+    let holes = lowered.holes();
+    let pe = PartialEvaluator::new(&lowered, &holes);
+    for d in &s.demos {
+        if let DemoKind::Pixels { scene, pixels, .. } = &d.kind {
+            let source = s.scenes.open(scene).unwrap();
+            let fields = pe.fields(source.as_ref()).unwrap();
+            for (x, y, label) in pixels {
+                let label = lowered.labels.iter().position(|l| l == label).unwrap();
+                let pixel = *y as usize * fields.width + *x as usize;
+                black_box(pe.residual(&fields, pixel, label).unwrap());
+            }
+        }
+    }
+}
+
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = process_cpu_ns();
+    let out = f();
+    (out, (process_cpu_ns() - t) as f64 / 1e6)
+}
+
+const SIZES: [(usize, (u32, u32)); 4] = [
+    (1, (40, 25)),
+    (1, (125, 80)),
+    (4, (200, 125)),
+    (4, (640, 400)),
+];
+
+fn breakdown(s: &Setup) {
+    let lowered = lower(&s.sketch, 0).unwrap();
+    let options = LearnOptions::default();
+    let ((), partial_ms) = timed(|| partial_only(s));
+    let (residuals, residuals_ms) =
+        timed(|| build_residuals(&s.sketch, &lowered, &s.demos, &s.scenes, &options).unwrap());
+    let (solution, solve_ms) =
+        timed(|| solve(&residuals.problem, Backend::Exact, &options.limits).unwrap());
+    eprintln!(
+        "learn/{}: general partial evaluation of every pixel {partial_ms:.0} ms, \
+         build_residuals (keyed partial evaluation + merge) {residuals_ms:.0} ms, \
+         solve {solve_ms:.0} ms, {} residuals, satisfied {}/{}, optimal {}",
+        s.pixels,
+        residuals.problem.soft.len(),
+        solution.satisfied_weight,
+        solution.total_weight,
+        solution.optimal
+    );
+}
+
+fn whole_masks(c: &mut Criterion<CpuTime>) {
+    let mut group = c.benchmark_group("cpu/learn_masks");
+    group.sample_size(10);
+    for (n, size) in SIZES {
+        let s = setup(n, size);
+        breakdown(&s);
+        let options = LearnOptions::default();
+        group.bench_with_input(BenchmarkId::from_parameter(s.pixels), &s, |b, s| {
+            b.iter(|| black_box(learn(&s.sketch, 0, &s.demos, &s.scenes, &options).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = cpu_time;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = whole_masks
+}
+criterion_main!(cpu_time);
