@@ -377,3 +377,48 @@ pub fn evaluate_demos(
 pub fn demos_base(path: &Path) -> PathBuf {
     path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::compile_str;
+
+    struct Dirs;
+    impl SceneProvider for Dirs {
+        fn open(&self, dir: &Path) -> Result<Box<dyn FeatureSource + '_>, Diagnostic> {
+            Ok(Box::new(
+                crate::scene::Scene::load(dir, None).map_err(Diagnostic::from)?,
+            ))
+        }
+    }
+
+    /// The reported case: `?d_entrance` learned from the bundled point demonstrations has
+    /// the half-open optimal interval [1.5675…, ∞) and must not sit on its closed end.
+    #[test]
+    fn pixel_points_place_d_entrance_off_the_data_point() {
+        let sketch = compile_str(
+            "sketch.syn",
+            include_str!("../examples/pixel_learning/sketch.syn"),
+        );
+        let program = &sketch.checked.program;
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/pixel_learning/points/demos.toml");
+        let demos = crate::demos::load(&path, &program.preferences[0].labels).unwrap();
+        for backend in [Backend::Exact, Backend::Z3] {
+            let options = LearnOptions {
+                backend,
+                ..LearnOptions::default()
+            };
+            let result = learn(program, 0, &demos, &Dirs, &options).unwrap();
+            let hole = result
+                .holes
+                .iter()
+                .find(|h| h.name == "?d_entrance" || h.name == "d_entrance")
+                .unwrap();
+            let iv = hole.interval;
+            assert!(iv.lo.is_finite() && iv.hi.is_infinite(), "{iv:?}");
+            assert_eq!(hole.value, iv.lo + 1.0, "{backend:?}: {iv:?}");
+            assert_eq!(result.satisfied_demos(), result.demos.len());
+        }
+    }
+}

@@ -208,4 +208,35 @@ mod tests {
             0.0
         );
     }
+
+    /// The half-open case of the pixel-learning example (`?d_entrance`): a closed finite
+    /// end at a demonstration's value, the other end infinite. The value must move off the
+    /// data point by the margin, with either backend, and stay in its interval.
+    #[test]
+    fn a_closed_end_on_a_data_point_is_left_by_the_margin() {
+        use crate::solve::{solve, Backend, Cmp, Formula, HoleSpec, Limits, Problem, Soft};
+        let at = 1.567_548_751_831_054_7;
+        for (cmp, want) in [
+            (Cmp::Ge, at + 1.0),
+            (Cmp::Gt, at + 1.0),
+            (Cmp::Le, at - 1.0),
+        ] {
+            let problem = Problem {
+                holes: vec![HoleSpec::unbounded("d")],
+                soft: vec![Soft {
+                    formula: Formula::threshold(0, cmp, at),
+                    weight: 3,
+                    tag: 0,
+                }],
+                hard: vec![],
+            };
+            for backend in [Backend::Exact, Backend::Z3] {
+                let s = solve(&problem, backend, &Limits::default()).unwrap();
+                let iv = s.intervals[0];
+                assert_eq!(s.values[0], want, "{cmp:?} {backend:?}: {iv:?}");
+                assert!(iv.contains(s.values[0]), "{cmp:?} {backend:?}: {iv:?}");
+                assert_eq!(s.satisfied_weight, 3);
+            }
+        }
+    }
 }
