@@ -5,7 +5,9 @@
 //! sketch is `examples/pixel_learning/sketch.syn`. Sizes: 10³, 10⁴, 10⁵ and ≈10⁶ labelled
 //! pixels (the last is 4 scenes of 640×400). Scenes are loaded and their feature fields
 //! computed before timing (fields have their own bench, `features`), so the timed work is
-//! what `learn` adds on top of perception. Goal (issue 4): ≤ 2 s at 10⁶ pixels.
+//! what `learn` adds on top of perception. Two programs: the pixel-learning example (4
+//! holes) and the paper's CONTINGENCY program (12 holes; truth `examples/contingency.syn`,
+//! sketch `examples/contingency_sketch.syn`). Goal (issue 4): ≤ 2 s at 10⁶ pixels.
 //!
 //! Times are the process's CPU time (Linux `CLOCK_PROCESS_CPUTIME_ID`: the exact solver
 //! filters long work lists on rayon's threads, and their time counts too), which stays
@@ -137,16 +139,25 @@ fn program(name: &str, text: &str) -> Program {
     c.checked.program
 }
 
-/// `n` scenes of `w`×`h`, every pixel labelled by the truth program.
-fn setup(n: usize, (w, h): (u32, u32)) -> Setup {
-    let truth = program(
-        "truth.syn",
+/// The pixel-learning example (4 holes) and the paper's CONTINGENCY program (12 holes):
+/// (name, truth, sketch).
+const PROGRAMS: [(&str, &str, &str); 2] = [
+    (
+        "pixel_learning",
         include_str!("../examples/pixel_learning/truth.syn"),
-    );
-    let sketch = program(
-        "sketch.syn",
         include_str!("../examples/pixel_learning/sketch.syn"),
-    );
+    ),
+    (
+        "contingency",
+        include_str!("../examples/contingency.syn"),
+        include_str!("../examples/contingency_sketch.syn"),
+    ),
+];
+
+/// `n` scenes of `w`×`h`, every pixel labelled by the truth program.
+fn setup((truth, sketch): (&str, &str), n: usize, (w, h): (u32, u32)) -> Setup {
+    let truth = program("truth.syn", truth);
+    let sketch = program("sketch.syn", sketch);
     let dir = tempfile::tempdir().unwrap();
     let file = make_demos(
         &truth,
@@ -226,7 +237,7 @@ const SIZES: [(usize, (u32, u32)); 4] = [
     (4, (640, 400)),
 ];
 
-fn breakdown(s: &Setup) {
+fn breakdown(name: &str, s: &Setup) {
     let lowered = lower(&s.sketch, 0).unwrap();
     let options = LearnOptions::default();
     let ((), partial_ms) = timed(|| partial_only(s));
@@ -235,7 +246,7 @@ fn breakdown(s: &Setup) {
     let (solution, solve_ms) =
         timed(|| solve(&residuals.problem, Backend::Exact, &options.limits).unwrap());
     eprintln!(
-        "learn/{}: general partial evaluation of every pixel {partial_ms:.0} ms, \
+        "{name}/{}: general partial evaluation of every pixel {partial_ms:.0} ms, \
          build_residuals (keyed partial evaluation + merge) {residuals_ms:.0} ms, \
          solve {solve_ms:.0} ms, {} residuals, satisfied {}/{}, optimal {}",
         s.pixels,
@@ -247,17 +258,19 @@ fn breakdown(s: &Setup) {
 }
 
 fn whole_masks(c: &mut Criterion<CpuTime>) {
-    let mut group = c.benchmark_group("cpu/learn_masks");
-    group.sample_size(10);
-    for (n, size) in SIZES {
-        let s = setup(n, size);
-        breakdown(&s);
-        let options = LearnOptions::default();
-        group.bench_with_input(BenchmarkId::from_parameter(s.pixels), &s, |b, s| {
-            b.iter(|| black_box(learn(&s.sketch, 0, &s.demos, &s.scenes, &options).unwrap()))
-        });
+    for (name, truth, sketch) in PROGRAMS {
+        let mut group = c.benchmark_group(format!("cpu/learn_masks/{name}"));
+        group.sample_size(10);
+        for (n, size) in SIZES {
+            let s = setup((truth, sketch), n, size);
+            breakdown(name, &s);
+            let options = LearnOptions::default();
+            group.bench_with_input(BenchmarkId::from_parameter(s.pixels), &s, |b, s| {
+                b.iter(|| black_box(learn(&s.sketch, 0, &s.demos, &s.scenes, &options).unwrap()))
+            });
+        }
+        group.finish();
     }
-    group.finish();
 }
 
 criterion_group! {
