@@ -158,7 +158,7 @@ pub fn build_residuals(
         .collect();
     let mut merger = Merger::new();
     let mut scratch = KeyScratch::new();
-    let mut seen: HashMap<Box<[u64]>, usize> = HashMap::new();
+    let mut seen: crate::solve::FastMap<Box<[u64]>, usize> = Default::default();
     let mut demo_constraints = Vec::with_capacity(demos.len());
     let mut labelled_pixels = 0usize;
     let n = demos.len();

@@ -7,17 +7,22 @@
 //! result does not depend on hashing. Constant residuals are kept (a `Const(false)` is a
 //! demonstration no values can satisfy; it still counts in the total weight).
 
-use std::collections::hash_map::DefaultHasher;
-use std::collections::HashMap;
 use std::hash::Hasher;
 
+use super::fast_hash::{FastHasher, FastMap};
 use super::problem::{Formula, Soft};
+
+/// End of a hash chain.
+const NONE: u32 = u32::MAX;
 use super::simplify::{canonical_cmp, canonical_hash};
 
 /// Streaming merger, for callers that produce residuals one pixel at a time.
 #[derive(Debug, Default)]
 pub struct Merger {
-    by_hash: HashMap<u64, Vec<usize>>,
+    /// Per hash, the first constraint with it; `next` chains the others (no allocation per
+    /// distinct residual beyond the constraint itself).
+    by_hash: FastMap<u64, u32>,
+    next: Vec<u32>,
     soft: Vec<Soft>,
 }
 
@@ -39,17 +44,23 @@ impl Merger {
 
     /// Like [`Merger::add`] for a formula the caller already simplified.
     pub fn add_simplified(&mut self, formula: Formula, weight: u64, tag: usize) -> usize {
-        let mut hasher = DefaultHasher::new();
+        let mut hasher = FastHasher::default();
         canonical_hash(&formula, &mut hasher);
-        let bucket = self.by_hash.entry(hasher.finish()).or_default();
-        for &i in bucket.iter() {
-            if canonical_cmp(&self.soft[i].formula, &formula).is_eq() {
-                self.soft[i].weight = self.soft[i].weight.saturating_add(weight);
-                return i;
-            }
-        }
         let i = self.soft.len();
-        bucket.push(i);
+        let head = self.by_hash.entry(hasher.finish()).or_insert(NONE);
+        let mut at = *head;
+        while at != NONE {
+            let k = at as usize;
+            if canonical_cmp(&self.soft[k].formula, &formula).is_eq() {
+                self.soft[k].weight = self.soft[k].weight.saturating_add(weight);
+                return k;
+            }
+            at = self.next[k];
+        }
+        // New: pushed at the head of its chain (lookups compare full formulas, so the
+        // chain order does not matter; the merged list keeps first-occurrence order).
+        self.next.push(*head);
+        *head = i as u32;
         self.soft.push(Soft {
             formula,
             weight,

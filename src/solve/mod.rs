@@ -27,12 +27,13 @@
 //! as they are, with single-point intervals.
 //!
 //! Files, in pipeline order: `problem` (the types), `simplify` and `merge` (canonical form
-//! and hash-consing, called by the partial evaluator), `grid` (compilation onto cells),
-//! `segments` / `profile` / `trim` (one-hole scans), `exact` (the search), `values` (the
-//! interval and value rule), `z3_backend`, `error`.
+//! and hash-consing, called by the partial evaluator; `fast_hash` is the tables' hasher),
+//! `grid` (compilation onto cells), `segments` / `profile` / `trim` (one-hole scans),
+//! `exact` (the search), `values` (the interval and value rule), `z3_backend`, `error`.
 
 mod error;
 mod exact;
+mod fast_hash;
 mod grid;
 mod merge;
 mod problem;
@@ -46,6 +47,7 @@ mod z3_backend;
 use std::time::Instant;
 
 pub use error::SolveError;
+pub(crate) use fast_hash::FastMap;
 pub use merge::{merge, Merger};
 pub use problem::{
     Atom, Backend, Cmp, Formula, HoleSpec, Interval, Limits, Problem, Soft, Solution, Stats,
