@@ -91,6 +91,9 @@ pub struct Compiled {
     pub hard_false: bool,
     /// Per hole, the constraints (indices into `cons`) that mention it.
     pub by_hole: Vec<Vec<u32>>,
+    /// Scratch for `add`: ids of children compiled but not yet attached (empty between
+    /// calls).
+    pending: Vec<u32>,
 }
 
 /// Why a problem is outside the exact solver's shape, if it is.
@@ -265,7 +268,9 @@ impl Compiled {
             always_weight: 0,
             hard_false: false,
             by_hole: vec![Vec::new(); n],
+            pending: Vec::new(),
         };
+        let mut seen: Vec<u32> = Vec::new();
         let lo: Vec<u32> = compiled.bounds.iter().map(|b| b.0).collect();
         let hi: Vec<u32> = compiled.bounds.iter().map(|b| b.1).collect();
         let mut next_atom = 0usize;
@@ -288,14 +293,16 @@ impl Compiled {
             let shape = compiled.shape_of(root);
             // The atoms of this formula are the nodes just pushed.
             let mut mask = 0u64;
-            let mut seen: Vec<u32> = compiled.nodes[nodes..]
-                .iter()
-                .filter(|node| node.kind.is_atom())
-                .map(|node| node.a)
-                .collect();
+            seen.clear();
+            seen.extend(
+                compiled.nodes[nodes..]
+                    .iter()
+                    .filter(|node| node.kind.is_atom())
+                    .map(|node| node.a),
+            );
             seen.sort_unstable();
             seen.dedup();
-            for h in seen {
+            for &h in &seen {
                 compiled.by_hole[h as usize].push(idx);
                 mask |= 1 << (h % 64);
             }
@@ -399,11 +406,18 @@ impl Compiled {
             Formula::Not(g) => self.add(g, !neg, cells, next),
             Formula::And(fs) | Formula::Or(fs) => {
                 let conj = matches!(f, Formula::And(_)) != neg;
-                let children: Vec<u32> = fs.iter().map(|g| self.add(g, neg, cells, next)).collect();
+                // Children's ids wait on a shared stack (their own children come and go
+                // above them), so compiling a million formulas allocates nothing per node.
+                let mark = self.pending.len();
+                for g in fs {
+                    let child = self.add(g, neg, cells, next);
+                    self.pending.push(child);
+                }
                 let start = self.kids.len() as u32;
-                self.kids.extend(&children);
+                let count = (self.pending.len() - mark) as u32;
+                self.kids.extend(self.pending.drain(mark..));
                 let kind = if conj { Kind::And } else { Kind::Or };
-                self.push(kind, start, children.len() as u32)
+                self.push(kind, start, count)
             }
             Formula::Atom(a) => {
                 let id = *next;
