@@ -1,7 +1,9 @@
 //! Parameter synthesis (the paper's Algorithm 3): a sketch + demonstrations → hole values.
 //!
 //! Each labelled pixel of each demonstration is partially evaluated to a residual formula
-//! over the holes ([`crate::partial`]); identical residuals are merged with summed weights;
+//! over the holes ([`crate::partial`]); identical residuals are merged with summed weights
+//! (a pixel whose residual key, [`crate::partial::KeyScratch`], was seen before only adds
+//! its weight, so whole masks build one formula per distinct residual);
 //! the MaxSMT problem goes to [`crate::solve`]. Holes measured in metres or degrees are
 //! bounded below by 0 unless the program bounds them; a program's own `?d in lo..hi` bounds
 //! are hard constraints.
@@ -21,7 +23,7 @@ use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::FeatureSource;
 use crate::holes::HoleId;
 use crate::ir::{lower, Lowered};
-use crate::partial::PartialEvaluator;
+use crate::partial::{KeyScratch, PartialEvaluator};
 use crate::solve::{self, Backend, HoleSpec, Interval, Limits, Merger, Problem, Solution};
 
 /// Opens the scene of a pixel demonstration.
@@ -155,6 +157,8 @@ pub fn build_residuals(
         .map(|(i, l)| (l.as_str(), i))
         .collect();
     let mut merger = Merger::new();
+    let mut scratch = KeyScratch::new();
+    let mut seen: crate::solve::FastMap<Box<[u64]>, usize> = Default::default();
     let mut demo_constraints = Vec::with_capacity(demos.len());
     let mut labelled_pixels = 0usize;
     let n = demos.len();
@@ -195,9 +199,27 @@ pub fn build_residuals(
                         ));
                     }
                     let pixel = *y as usize * fields.width + *x as usize;
-                    let formula =
-                        evaluator.residual(&fields, pixel, label_index[label.as_str()])?;
-                    *counts.entry(merger.add(&formula, weight, i)).or_default() += 1;
+                    let label = label_index[label.as_str()];
+                    // Pixels whose residuals are known equal skip partial evaluation and
+                    // merging (see `partial::KeyScratch`); the rest take the general path.
+                    let keyed = scratch.compute(&evaluator, &fields, pixel, label);
+                    let known = if keyed {
+                        seen.get(scratch.key()).copied()
+                    } else {
+                        None
+                    };
+                    let index = match known {
+                        Some(index) if merger.add_weight(index, weight) => index,
+                        _ => {
+                            let formula = evaluator.residual(&fields, pixel, label)?;
+                            let index = merger.add_owned(formula, weight, i);
+                            if keyed {
+                                seen.insert(scratch.key().into(), index);
+                            }
+                            index
+                        }
+                    };
+                    *counts.entry(index).or_default() += 1;
                     labelled_pixels += 1;
                 }
             }
@@ -354,4 +376,49 @@ pub fn evaluate_demos(
 /// Where demonstrations' relative paths start: beside the demonstrations file.
 pub fn demos_base(path: &Path) -> PathBuf {
     path.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::compile_str;
+
+    struct Dirs;
+    impl SceneProvider for Dirs {
+        fn open(&self, dir: &Path) -> Result<Box<dyn FeatureSource + '_>, Diagnostic> {
+            Ok(Box::new(
+                crate::scene::Scene::load(dir, None).map_err(Diagnostic::from)?,
+            ))
+        }
+    }
+
+    /// The reported case: `?d_entrance` learned from the bundled point demonstrations has
+    /// the half-open optimal interval [1.5675…, ∞) and must not sit on its closed end.
+    #[test]
+    fn pixel_points_place_d_entrance_off_the_data_point() {
+        let sketch = compile_str(
+            "sketch.syn",
+            include_str!("../examples/pixel_learning/sketch.syn"),
+        );
+        let program = &sketch.checked.program;
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/pixel_learning/points/demos.toml");
+        let demos = crate::demos::load(&path, &program.preferences[0].labels).unwrap();
+        for backend in [Backend::Exact, Backend::Z3] {
+            let options = LearnOptions {
+                backend,
+                ..LearnOptions::default()
+            };
+            let result = learn(program, 0, &demos, &Dirs, &options).unwrap();
+            let hole = result
+                .holes
+                .iter()
+                .find(|h| h.name == "?d_entrance" || h.name == "d_entrance")
+                .unwrap();
+            let iv = hole.interval;
+            assert!(iv.lo.is_finite() && iv.hi.is_infinite(), "{iv:?}");
+            assert_eq!(hole.value, iv.lo + 1.0, "{backend:?}: {iv:?}");
+            assert_eq!(result.satisfied_demos(), result.demos.len());
+        }
+    }
 }
