@@ -247,16 +247,19 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
                 *v = best;
             }
         }
-        for ((o, &c), &range) in out.iter_mut().zip(&g.polar).zip(&g.range) {
-            if c == NO_CELL {
+        // Only pixels in the occupied directions can be in front of the object.
+        let index = g.by_azimuth();
+        for (a, &slot) in slot_of.iter().enumerate() {
+            if slot == u32::MAX {
                 continue;
             }
-            let (a, r) = split(c);
-            let slot = slot_of[a];
-            if slot != u32::MAX {
-                let ahead = columns[slot as usize * nr + r];
+            let column = &columns[slot as usize * nr..(slot as usize + 1) * nr];
+            for &p in index.pixels(a) {
+                let p = p as usize;
+                let r = (g.polar[p] & ((1 << POLAR_RANGE_BITS) - 1)) as usize;
+                let ahead = column[r];
                 if ahead.is_finite() {
-                    *o = (ahead - range).max(0.0);
+                    out[p] = (ahead - g.range[p]).max(0.0);
                 }
             }
         }
@@ -271,11 +274,11 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
 fn in_the_way(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let n = w * h;
-    let mut free: Vec<bool> = scene
-        .terrain
-        .iter()
-        .map(|&t| scene.traversable[t as usize])
-        .collect();
+    // One extra, never-free entry: neighbours outside the image index it, so the lookup
+    // pass below needs no bounds branch.
+    let mut free: Vec<bool> = Vec::with_capacity(n + 1);
+    free.extend(scene.terrain.iter().map(|&t| scene.traversable[t as usize]));
+    free.push(false);
     for pixels in scene.object_pixels.values() {
         for &p in pixels {
             free[p as usize] = false;
@@ -291,29 +294,36 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         .map(|o| cam.rotate_to_camera(o));
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
     let (wf, hf) = (w as f32, h as f32);
+    let outside = n as u32;
+    // Zeroed lazily by the allocator: only pages with a pixel in the way are written.
     let mut out = vec![0.0; n];
+    // Per row, first the neighbours' pixel indices in a branch-free (vectorisable) pass,
+    // then the lookups.
+    let mut neighbour = vec![[outside; 4]; w];
     for y in 0..h {
         let b = (y as f32 - k.cy) / k.fy;
-        for (x, &ax) in a.iter().enumerate() {
-            let i = y * w + x;
-            if g.cell[i] == NO_CELL {
-                continue;
-            }
-            let t = g.depth[i];
+        let depth = &g.depth[y * w..(y + 1) * w];
+        for ((nb, &t), &ax) in neighbour.iter_mut().zip(depth).zip(&a) {
             let c = [t * ax, t * b, t];
-            let all_free = offsets.iter().all(|o| {
+            for (slot, o) in nb.iter_mut().zip(&offsets) {
                 let z = c[2] + o[2];
-                if z <= 1e-4 {
-                    return false;
-                }
                 let inv = 1.0 / z;
                 // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
                 let u = k.fx * (c[0] + o[0]) * inv + k.cx + 0.5;
                 let v = k.fy * (c[1] + o[1]) * inv + k.cy + 0.5;
-                u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
-            });
-            if all_free {
-                out[i] = 1.0;
+                let inside = z > 1e-4 && u >= 0.0 && v >= 0.0 && u < wf && v < hf;
+                *slot = if inside {
+                    v as u32 * w as u32 + u as u32
+                } else {
+                    outside
+                };
+            }
+        }
+        let cells = &g.cell[y * w..(y + 1) * w];
+        let row = &mut out[y * w..(y + 1) * w];
+        for ((o, &c), nb) in row.iter_mut().zip(cells).zip(&neighbour) {
+            if c != NO_CELL && nb.iter().all(|&j| free[j as usize]) {
+                *o = 1.0;
             }
         }
     }
@@ -323,6 +333,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
 #[inline(never)] // keeps each field visible in profiles
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
+    // Zeroed lazily by the allocator, so the flat-ground model touches no page.
     let mut out = vec![0.0; w * h];
     let Some(depth) = &scene.depth else {
         return out;
@@ -337,52 +348,86 @@ fn slope(scene: &Scene) -> Vec<f32> {
     let up = cam.rotate_to_camera([0.0, 0.0, 1.0]);
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
     let b: Vec<f32> = (0..h).map(|y| (y as f32 - k.cy) / k.fy).collect();
-    let point = |x: usize, y: usize| {
-        let t = depth[y * w + x];
-        [t * a[x], t * b[y], t]
-    };
     const STEP: usize = 2;
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(STEP), (y + STEP).min(h - 1));
-        let row = &mut out[y * w..(y + 1) * w];
-        for (x, o) in row.iter_mut().enumerate() {
+        let (row, above, below) = (
+            &depth[y * w..(y + 1) * w],
+            &depth[y0 * w..(y0 + 1) * w],
+            &depth[y1 * w..(y1 + 1) * w],
+        );
+        let out_row = &mut out[y * w..(y + 1) * w];
+        // Border columns clamp their neighbours; the interior has fixed offsets and a
+        // branch-free loop the compiler can vectorise.
+        let one = |x: usize| {
             let (x0, x1) = (x.saturating_sub(STEP), (x + STEP).min(w - 1));
-            let finite = [
-                depth[y * w + x0],
-                depth[y * w + x1],
-                depth[y0 * w + x],
-                depth[y1 * w + x],
-            ]
-            .iter()
-            .all(|d| d.is_finite());
-            if !finite {
-                continue;
+            slope_deg(
+                [row[x0], row[x1], above[x], below[x]],
+                [a[x0], a[x1], a[x]],
+                [b[y], b[y0], b[y1]],
+                up,
+            )
+        };
+        if w <= 2 * STEP {
+            for (x, o) in out_row.iter_mut().enumerate() {
+                *o = one(x);
             }
-            let (l, r, t, bt) = (point(x0, y), point(x1, y), point(x, y0), point(x, y1));
-            let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
-            let q = [bt[0] - t[0], bt[1] - t[1], bt[2] - t[2]];
-            let nrm = [
-                p[1] * q[2] - p[2] * q[1],
-                p[2] * q[0] - p[0] * q[2],
-                p[0] * q[1] - p[1] * q[0],
-            ];
-            let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
-            let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
-            let horizontal = (total - vertical * vertical).max(0.0).sqrt();
-            let s = atan2_deg(horizontal, vertical.abs());
-            if s.is_finite() {
-                *o = s;
-            }
+            continue;
+        }
+        for x in (0..STEP).chain(w - STEP..w) {
+            out_row[x] = one(x);
+        }
+        let m = w - 2 * STEP;
+        let (left, right) = (&row[..m], &row[2 * STEP..]);
+        let (up_row, down_row) = (&above[STEP..w - STEP], &below[STEP..w - STEP]);
+        let (al, ar, ac) = (&a[..m], &a[2 * STEP..], &a[STEP..w - STEP]);
+        let inner = &mut out_row[STEP..w - STEP];
+        let by = [b[y], b[y0], b[y1]];
+        for i in 0..m {
+            inner[i] = slope_deg(
+                [left[i], right[i], up_row[i], down_row[i]],
+                [al[i], ar[i], ac[i]],
+                by,
+                up,
+            );
         }
     }
     out
 }
 
+/// The slope in degrees from the depths of the left, right, upper and lower neighbours
+/// (`t`), their ray coordinates `a` (left, right, centre column) and `b` (centre, upper,
+/// lower row); 0 when a neighbour has no depth or the normal is degenerate.
+#[inline(always)]
+fn slope_deg(t: [f32; 4], a: [f32; 3], b: [f32; 3], up: [f32; 3]) -> f32 {
+    let point = |t: f32, a: f32, b: f32| [t * a, t * b, t];
+    let (l, r) = (point(t[0], a[0], b[0]), point(t[1], a[1], b[0]));
+    let (tp, bt) = (point(t[2], a[2], b[1]), point(t[3], a[2], b[2]));
+    let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
+    let q = [bt[0] - tp[0], bt[1] - tp[1], bt[2] - tp[2]];
+    let nrm = [
+        p[1] * q[2] - p[2] * q[1],
+        p[2] * q[0] - p[0] * q[2],
+        p[0] * q[1] - p[1] * q[0],
+    ];
+    let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
+    let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
+    let horizontal = (total - vertical * vertical).max(0.0).sqrt();
+    let s = atan2_deg(horizontal, vertical.abs());
+    let finite = t[0].is_finite() && t[1].is_finite() && t[2].is_finite() && t[3].is_finite();
+    if finite && s.is_finite() {
+        s
+    } else {
+        0.0
+    }
+}
+
 /// `atan2(y, x)` in degrees for `y, x ≥ 0`, within 0.01° of the exact value; several
 /// times faster than `f32::atan2`, which dominated the slope field.
-#[inline]
+#[inline(always)]
 fn atan2_deg(y: f32, x: f32) -> f32 {
-    let (lo, hi) = if y < x { (y, x) } else { (x, y) };
+    // Branch-free selects (min/max), so callers' loops vectorise.
+    let (lo, hi) = (y.min(x), y.max(x));
     let r = lo / hi;
     // Minimax polynomial for atan on [0, 1] (max error about 1e-5 rad).
     let r2 = r * r;

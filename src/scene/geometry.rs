@@ -13,6 +13,8 @@
 //!
 //! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
 
+use std::sync::OnceLock;
+
 use super::{Camera, Scene};
 
 /// Marks a pixel without a grid cell.
@@ -88,6 +90,50 @@ pub(crate) struct Geometry {
     pub polar: Vec<u32>,
     pub grid: GroundGrid,
     pub polar_grid: PolarGrid,
+    /// Built on first use by the frontal-distance fields.
+    by_azimuth: OnceLock<AzimuthIndex>,
+}
+
+/// The pixels with a polar bin grouped by azimuth bin (a counting sort of `polar`), so a
+/// frontal-distance field visits only the directions its object occupies instead of
+/// every pixel of the image.
+pub(crate) struct AzimuthIndex {
+    /// Pixels of azimuth bin `a` are `pixels[start[a]..start[a + 1]]`, in raster order.
+    start: Vec<u32>,
+    pixels: Vec<u32>,
+}
+
+impl AzimuthIndex {
+    fn build(polar: &[u32], na: usize) -> AzimuthIndex {
+        let mut start = vec![0u32; na + 1];
+        for &c in polar {
+            if c != NO_CELL {
+                start[(c >> POLAR_RANGE_BITS) as usize + 1] += 1;
+            }
+        }
+        for a in 0..na {
+            start[a + 1] += start[a];
+        }
+        let mut next = start.clone();
+        let mut pixels = vec![0u32; start[na] as usize];
+        for (i, &c) in polar.iter().enumerate() {
+            if c != NO_CELL {
+                let slot = &mut next[(c >> POLAR_RANGE_BITS) as usize];
+                pixels[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
+        AzimuthIndex { start, pixels }
+    }
+
+    /// The pixels whose polar bin has azimuth `a`.
+    #[inline]
+    pub fn pixels(&self, a: usize) -> &[u32] {
+        match (self.start.get(a), self.start.get(a + 1)) {
+            (Some(&s), Some(&e)) => &self.pixels[s as usize..e as usize],
+            _ => &[],
+        }
+    }
 }
 
 /// Per-pixel rays without per-pixel matrix products: the ground-frame ray of pixel
@@ -250,7 +296,14 @@ impl Geometry {
             polar,
             grid,
             polar_grid,
+            by_azimuth: OnceLock::new(),
         }
+    }
+
+    /// The pixels grouped by azimuth bin, built on first call.
+    pub fn by_azimuth(&self) -> &AzimuthIndex {
+        self.by_azimuth
+            .get_or_init(|| AzimuthIndex::build(&self.polar, self.polar_grid.na))
     }
 
     /// The ground point `(X, Y)` of pixel `(x, y)`, recomputed from its depth.
