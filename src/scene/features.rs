@@ -29,6 +29,7 @@
 //! - `available_parking_lines`: 1 everywhere when the scene shows any parking line, else 0.
 
 use std::fmt;
+use std::sync::Arc;
 
 use ndarray::Array2;
 
@@ -99,10 +100,11 @@ impl fmt::Display for FeatureKey {
     }
 }
 
-pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, SceneError> {
+pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Arc<Array2<f32>>, SceneError> {
     let values = match key {
+        // Shared with the back-projection, which computes it anyway.
+        FeatureKey::Depth => return Ok(Arc::clone(&scene.geometry().depth_field)),
         FeatureKey::Terrain => scene.terrain.iter().map(|&t| t as f32).collect(),
-        FeatureKey::Depth => scene.geometry().depth.clone(),
         FeatureKey::Slope => slope(scene),
         FeatureKey::DistanceTo(class) => distance_to(scene, class),
         FeatureKey::FrontalDistance(class) => frontal_distance(scene, class),
@@ -121,12 +123,14 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, Sc
         }
     };
     let shape = (scene.height as usize, scene.width as usize);
-    Array2::from_shape_vec(shape, values).map_err(|e| {
-        SceneError::invalid(
-            std::path::Path::new(super::IN_MEMORY),
-            format!("internal error shaping `{key}`: {e}"),
-        )
-    })
+    Array2::from_shape_vec(shape, values)
+        .map(Arc::new)
+        .map_err(|e| {
+            SceneError::invalid(
+                std::path::Path::new(super::IN_MEMORY),
+                format!("internal error shaping `{key}`: {e}"),
+            )
+        })
 }
 
 /// Pixels whose ground point stands for the object's position on the ground.
@@ -189,17 +193,10 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     for v in &mut d {
         *v = v.sqrt() * grid.cell;
     }
-    let mut out: Vec<f32> = g
-        .cell
-        .iter()
-        .map(|&c| {
-            if c == NO_CELL {
-                f32::INFINITY
-            } else {
-                d[c as usize]
-            }
-        })
-        .collect();
+    // `NO_CELL` clamps to one extra infinite entry: a branch-free gather.
+    let len = d.len();
+    d.push(f32::INFINITY);
+    let mut out: Vec<f32> = g.cell.iter().map(|&c| d[(c as usize).min(len)]).collect();
     for &p in own {
         out[p as usize] = 0.0;
     }
@@ -247,19 +244,16 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
                 *v = best;
             }
         }
-        // Only pixels in the occupied directions can be in front of the object.
-        let index = g.by_azimuth();
-        for (a, &slot) in slot_of.iter().enumerate() {
-            if slot == u32::MAX {
+        for ((o, &c), &range) in out.iter_mut().zip(&g.polar).zip(&g.range) {
+            if c == NO_CELL {
                 continue;
             }
-            let column = &columns[slot as usize * nr..(slot as usize + 1) * nr];
-            for &p in index.pixels(a) {
-                let p = p as usize;
-                let r = (g.polar[p] & ((1 << POLAR_RANGE_BITS) - 1)) as usize;
-                let ahead = column[r];
+            let (a, r) = split(c);
+            let slot = slot_of[a];
+            if slot != u32::MAX {
+                let ahead = columns[slot as usize * nr + r];
                 if ahead.is_finite() {
-                    out[p] = (ahead - g.range[p]).max(0.0);
+                    *o = (ahead - range).max(0.0);
                 }
             }
         }
@@ -274,17 +268,18 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
 fn in_the_way(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let n = w * h;
-    // One extra, never-free entry: neighbours outside the image index it, so the lookup
-    // pass below needs no bounds branch.
-    let mut free: Vec<bool> = Vec::with_capacity(n + 1);
-    free.extend(scene.terrain.iter().map(|&t| scene.traversable[t as usize]));
-    free.push(false);
+    let mut free: Vec<bool> = scene
+        .terrain
+        .iter()
+        .map(|&t| scene.traversable[t as usize])
+        .collect();
     for pixels in scene.object_pixels.values() {
         for &p in pixels {
             free[p as usize] = false;
         }
     }
     let g = scene.geometry();
+    let depth = g.depth();
     let cam = &scene.camera;
     let k = cam.intrinsics;
     // A pixel's point in camera coordinates is depth · (a, b, 1); the four neighbours are
@@ -294,36 +289,29 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         .map(|o| cam.rotate_to_camera(o));
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
     let (wf, hf) = (w as f32, h as f32);
-    let outside = n as u32;
-    // Zeroed lazily by the allocator: only pages with a pixel in the way are written.
     let mut out = vec![0.0; n];
-    // Per row, first the neighbours' pixel indices in a branch-free (vectorisable) pass,
-    // then the lookups.
-    let mut neighbour = vec![[outside; 4]; w];
     for y in 0..h {
         let b = (y as f32 - k.cy) / k.fy;
-        let depth = &g.depth[y * w..(y + 1) * w];
-        for ((nb, &t), &ax) in neighbour.iter_mut().zip(depth).zip(&a) {
+        for (x, &ax) in a.iter().enumerate() {
+            let i = y * w + x;
+            if g.cell[i] == NO_CELL {
+                continue;
+            }
+            let t = depth[i];
             let c = [t * ax, t * b, t];
-            for (slot, o) in nb.iter_mut().zip(&offsets) {
+            let all_free = offsets.iter().all(|o| {
                 let z = c[2] + o[2];
+                if z <= 1e-4 {
+                    return false;
+                }
                 let inv = 1.0 / z;
                 // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
                 let u = k.fx * (c[0] + o[0]) * inv + k.cx + 0.5;
                 let v = k.fy * (c[1] + o[1]) * inv + k.cy + 0.5;
-                let inside = z > 1e-4 && u >= 0.0 && v >= 0.0 && u < wf && v < hf;
-                *slot = if inside {
-                    v as u32 * w as u32 + u as u32
-                } else {
-                    outside
-                };
-            }
-        }
-        let cells = &g.cell[y * w..(y + 1) * w];
-        let row = &mut out[y * w..(y + 1) * w];
-        for ((o, &c), nb) in row.iter_mut().zip(cells).zip(&neighbour) {
-            if c != NO_CELL && nb.iter().all(|&j| free[j as usize]) {
-                *o = 1.0;
+                u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
+            });
+            if all_free {
+                out[i] = 1.0;
             }
         }
     }

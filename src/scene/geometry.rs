@@ -13,7 +13,9 @@
 //!
 //! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
 
-use std::sync::OnceLock;
+use std::sync::Arc;
+
+use ndarray::Array2;
 
 use super::{Camera, Scene};
 
@@ -80,8 +82,9 @@ pub struct PolarGrid {
 }
 
 pub(crate) struct Geometry {
-    /// Optical depth, `INFINITY` where unknown or above the horizon.
-    pub depth: Vec<f32>,
+    /// Optical depth, `INFINITY` where unknown or above the horizon; shared with the
+    /// `depth` feature field rather than copied.
+    pub depth_field: Arc<Array2<f32>>,
     /// Ground-grid cell, `NO_CELL` for pixels without a ground point.
     pub cell: Vec<u32>,
     /// Horizontal distance from the camera's foot, `INFINITY` without a ground point.
@@ -90,50 +93,6 @@ pub(crate) struct Geometry {
     pub polar: Vec<u32>,
     pub grid: GroundGrid,
     pub polar_grid: PolarGrid,
-    /// Built on first use by the frontal-distance fields.
-    by_azimuth: OnceLock<AzimuthIndex>,
-}
-
-/// The pixels with a polar bin grouped by azimuth bin (a counting sort of `polar`), so a
-/// frontal-distance field visits only the directions its object occupies instead of
-/// every pixel of the image.
-pub(crate) struct AzimuthIndex {
-    /// Pixels of azimuth bin `a` are `pixels[start[a]..start[a + 1]]`, in raster order.
-    start: Vec<u32>,
-    pixels: Vec<u32>,
-}
-
-impl AzimuthIndex {
-    fn build(polar: &[u32], na: usize) -> AzimuthIndex {
-        let mut start = vec![0u32; na + 1];
-        for &c in polar {
-            if c != NO_CELL {
-                start[(c >> POLAR_RANGE_BITS) as usize + 1] += 1;
-            }
-        }
-        for a in 0..na {
-            start[a + 1] += start[a];
-        }
-        let mut next = start.clone();
-        let mut pixels = vec![0u32; start[na] as usize];
-        for (i, &c) in polar.iter().enumerate() {
-            if c != NO_CELL {
-                let slot = &mut next[(c >> POLAR_RANGE_BITS) as usize];
-                pixels[*slot as usize] = i as u32;
-                *slot += 1;
-            }
-        }
-        AzimuthIndex { start, pixels }
-    }
-
-    /// The pixels whose polar bin has azimuth `a`.
-    #[inline]
-    pub fn pixels(&self, a: usize) -> &[u32] {
-        match (self.start.get(a), self.start.get(a + 1)) {
-            (Some(&s), Some(&e)) => &self.pixels[s as usize..e as usize],
-            _ => &[],
-        }
-    }
 }
 
 /// Per-pixel rays without per-pixel matrix products: the ground-frame ray of pixel
@@ -185,7 +144,9 @@ impl Geometry {
         let rays = Rays::new(cam, w);
         let max_r2 = scene.max_range * scene.max_range;
         let cam_h = cam.pose.height;
-        let mut depth = vec![f32::INFINITY; n];
+        let mut depth_field = Array2::from_elem((h, w), f32::INFINITY);
+        // A fresh `from_elem` array is in standard layout, so this is the whole array.
+        let depth = depth_field.as_slice_mut().unwrap_or_default();
         let mut range = vec![f32::INFINITY; n];
         let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
@@ -290,20 +251,13 @@ impl Geometry {
             }
         }
         Geometry {
-            depth,
+            depth_field: Arc::new(depth_field),
             cell,
             range,
             polar,
             grid,
             polar_grid,
-            by_azimuth: OnceLock::new(),
         }
-    }
-
-    /// The pixels grouped by azimuth bin, built on first call.
-    pub fn by_azimuth(&self) -> &AzimuthIndex {
-        self.by_azimuth
-            .get_or_init(|| AzimuthIndex::build(&self.polar, self.polar_grid.na))
     }
 
     /// The ground point `(X, Y)` of pixel `(x, y)`, recomputed from its depth.
@@ -313,6 +267,13 @@ impl Geometry {
             return None;
         }
         let ray = cam.ray_ground(x as f32, y as f32);
-        Some([self.depth[i] * ray[0], self.depth[i] * ray[1]])
+        let t = *self.depth().get(i)?;
+        Some([t * ray[0], t * ray[1]])
+    }
+
+    /// The optical depth of every pixel, row-major.
+    pub fn depth(&self) -> &[f32] {
+        // Standard layout by construction, so this is never the empty fallback.
+        self.depth_field.as_slice().unwrap_or_default()
     }
 }

@@ -192,7 +192,7 @@ impl Scene {
         }
         // Computed without holding the lock so that other fields can be computed in
         // parallel; a race computes a field twice, and the first stored copy wins.
-        let field = Arc::new(features::compute(self, key)?);
+        let field = features::compute(self, key)?;
         let mut cache = self.cache_lock();
         Ok(Arc::clone(cache.entry(key.clone()).or_insert(field)))
     }
