@@ -148,38 +148,42 @@ fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-/// The class's site pixels and, for objects, its own pixels (which read 0).
+/// Marks the ground cells of the class's sites (see [`contact_pixels`]; terrain classes
+/// contribute every pixel, read straight off the terrain map) and returns the class's own
+/// pixels, which read 0, with whether any site has a cell.
 #[inline(never)] // keeps each field visible in profiles
-fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
+fn mark_sites<'a>(scene: &'a Scene, class: &str, site_cells: &mut [bool]) -> (bool, &'a [u32]) {
+    let cell = &scene.geometry().cell;
+    let mut any = false;
+    let mut mark = |c: u32| {
+        if c != NO_CELL {
+            site_cells[c as usize] = true;
+            any = true;
+        }
+    };
     if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
-        return (contact_pixels(scene, mask, pixels), pixels);
+        for p in contact_pixels(scene, mask, pixels) {
+            mark(cell[p as usize]);
+        }
+        return (any, pixels);
     }
-    match scene.terrain_id(class) {
-        Some(id) => (
-            (0..scene.terrain.len() as u32)
-                .filter(|&i| scene.terrain[i as usize] == id)
-                .collect(),
-            &[],
-        ),
-        None => (Vec::new(), &[]),
+    if let Some(id) = scene.terrain_id(class) {
+        for (&t, &c) in scene.terrain.iter().zip(cell) {
+            if t == id {
+                mark(c);
+            }
+        }
     }
+    (any, &[])
 }
 
 #[inline(never)] // keeps each field visible in profiles
 fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
-    let (sites, own) = class_sites(scene, class);
     let g = scene.geometry();
     let grid = g.grid;
     let mut site_cells = vec![false; grid.len()];
-    let mut any = false;
-    for &p in &sites {
-        let c = g.cell[p as usize];
-        if c != NO_CELL {
-            site_cells[c as usize] = true;
-            any = true;
-        }
-    }
+    let (any, own) = mark_sites(scene, class, &mut site_cells);
     if !any {
         let mut out = vec![f32::INFINITY; n];
         for &p in own {
