@@ -29,6 +29,7 @@
 //! - `available_parking_lines`: 1 everywhere when the scene shows any parking line, else 0.
 
 use std::fmt;
+use std::sync::Arc;
 
 use ndarray::Array2;
 
@@ -99,10 +100,11 @@ impl fmt::Display for FeatureKey {
     }
 }
 
-pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, SceneError> {
+pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Arc<Array2<f32>>, SceneError> {
     let values = match key {
+        // Shared with the back-projection, which computes it anyway.
+        FeatureKey::Depth => return Ok(Arc::clone(&scene.geometry().depth_field)),
         FeatureKey::Terrain => scene.terrain.iter().map(|&t| t as f32).collect(),
-        FeatureKey::Depth => scene.geometry().depth.clone(),
         FeatureKey::Slope => slope(scene),
         FeatureKey::DistanceTo(class) => distance_to(scene, class),
         FeatureKey::FrontalDistance(class) => frontal_distance(scene, class),
@@ -121,12 +123,14 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Array2<f32>, Sc
         }
     };
     let shape = (scene.height as usize, scene.width as usize);
-    Array2::from_shape_vec(shape, values).map_err(|e| {
-        SceneError::invalid(
-            std::path::Path::new(super::IN_MEMORY),
-            format!("internal error shaping `{key}`: {e}"),
-        )
-    })
+    Array2::from_shape_vec(shape, values)
+        .map(Arc::new)
+        .map_err(|e| {
+            SceneError::invalid(
+                std::path::Path::new(super::IN_MEMORY),
+                format!("internal error shaping `{key}`: {e}"),
+            )
+        })
 }
 
 /// Pixels whose ground point stands for the object's position on the ground.
@@ -144,38 +148,42 @@ fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-/// The class's site pixels and, for objects, its own pixels (which read 0).
+/// Marks the ground cells of the class's sites (see [`contact_pixels`]; terrain classes
+/// contribute every pixel, read straight off the terrain map) and returns the class's own
+/// pixels, which read 0, with whether any site has a cell.
 #[inline(never)] // keeps each field visible in profiles
-fn class_sites<'a>(scene: &'a Scene, class: &str) -> (Vec<u32>, &'a [u32]) {
+fn mark_sites<'a>(scene: &'a Scene, class: &str, site_cells: &mut [bool]) -> (bool, &'a [u32]) {
+    let cell = &scene.geometry().cell;
+    let mut any = false;
+    let mut mark = |c: u32| {
+        if c != NO_CELL {
+            site_cells[c as usize] = true;
+            any = true;
+        }
+    };
     if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
-        return (contact_pixels(scene, mask, pixels), pixels);
+        for p in contact_pixels(scene, mask, pixels) {
+            mark(cell[p as usize]);
+        }
+        return (any, pixels);
     }
-    match scene.terrain_id(class) {
-        Some(id) => (
-            (0..scene.terrain.len() as u32)
-                .filter(|&i| scene.terrain[i as usize] == id)
-                .collect(),
-            &[],
-        ),
-        None => (Vec::new(), &[]),
+    if let Some(id) = scene.terrain_id(class) {
+        for (&t, &c) in scene.terrain.iter().zip(cell) {
+            if t == id {
+                mark(c);
+            }
+        }
     }
+    (any, &[])
 }
 
 #[inline(never)] // keeps each field visible in profiles
 fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     let n = scene.len();
-    let (sites, own) = class_sites(scene, class);
     let g = scene.geometry();
     let grid = g.grid;
     let mut site_cells = vec![false; grid.len()];
-    let mut any = false;
-    for &p in &sites {
-        let c = g.cell[p as usize];
-        if c != NO_CELL {
-            site_cells[c as usize] = true;
-            any = true;
-        }
-    }
+    let (any, own) = mark_sites(scene, class, &mut site_cells);
     if !any {
         let mut out = vec![f32::INFINITY; n];
         for &p in own {
@@ -189,17 +197,10 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
     for v in &mut d {
         *v = v.sqrt() * grid.cell;
     }
-    let mut out: Vec<f32> = g
-        .cell
-        .iter()
-        .map(|&c| {
-            if c == NO_CELL {
-                f32::INFINITY
-            } else {
-                d[c as usize]
-            }
-        })
-        .collect();
+    // `NO_CELL` clamps to one extra infinite entry: a branch-free gather.
+    let len = d.len();
+    d.push(f32::INFINITY);
+    let mut out: Vec<f32> = g.cell.iter().map(|&c| d[(c as usize).min(len)]).collect();
     for &p in own {
         out[p as usize] = 0.0;
     }
@@ -282,6 +283,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         }
     }
     let g = scene.geometry();
+    let depth = g.depth();
     let cam = &scene.camera;
     let k = cam.intrinsics;
     // A pixel's point in camera coordinates is depth · (a, b, 1); the four neighbours are
@@ -299,7 +301,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
             if g.cell[i] == NO_CELL {
                 continue;
             }
-            let t = g.depth[i];
+            let t = depth[i];
             let c = [t * ax, t * b, t];
             let all_free = offsets.iter().all(|o| {
                 let z = c[2] + o[2];
@@ -323,6 +325,7 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
 #[inline(never)] // keeps each field visible in profiles
 fn slope(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
+    // Zeroed lazily by the allocator, so the flat-ground model touches no page.
     let mut out = vec![0.0; w * h];
     let Some(depth) = &scene.depth else {
         return out;
@@ -337,52 +340,86 @@ fn slope(scene: &Scene) -> Vec<f32> {
     let up = cam.rotate_to_camera([0.0, 0.0, 1.0]);
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
     let b: Vec<f32> = (0..h).map(|y| (y as f32 - k.cy) / k.fy).collect();
-    let point = |x: usize, y: usize| {
-        let t = depth[y * w + x];
-        [t * a[x], t * b[y], t]
-    };
     const STEP: usize = 2;
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(STEP), (y + STEP).min(h - 1));
-        let row = &mut out[y * w..(y + 1) * w];
-        for (x, o) in row.iter_mut().enumerate() {
+        let (row, above, below) = (
+            &depth[y * w..(y + 1) * w],
+            &depth[y0 * w..(y0 + 1) * w],
+            &depth[y1 * w..(y1 + 1) * w],
+        );
+        let out_row = &mut out[y * w..(y + 1) * w];
+        // Border columns clamp their neighbours; the interior has fixed offsets and a
+        // branch-free loop the compiler can vectorise.
+        let one = |x: usize| {
             let (x0, x1) = (x.saturating_sub(STEP), (x + STEP).min(w - 1));
-            let finite = [
-                depth[y * w + x0],
-                depth[y * w + x1],
-                depth[y0 * w + x],
-                depth[y1 * w + x],
-            ]
-            .iter()
-            .all(|d| d.is_finite());
-            if !finite {
-                continue;
+            slope_deg(
+                [row[x0], row[x1], above[x], below[x]],
+                [a[x0], a[x1], a[x]],
+                [b[y], b[y0], b[y1]],
+                up,
+            )
+        };
+        if w <= 2 * STEP {
+            for (x, o) in out_row.iter_mut().enumerate() {
+                *o = one(x);
             }
-            let (l, r, t, bt) = (point(x0, y), point(x1, y), point(x, y0), point(x, y1));
-            let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
-            let q = [bt[0] - t[0], bt[1] - t[1], bt[2] - t[2]];
-            let nrm = [
-                p[1] * q[2] - p[2] * q[1],
-                p[2] * q[0] - p[0] * q[2],
-                p[0] * q[1] - p[1] * q[0],
-            ];
-            let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
-            let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
-            let horizontal = (total - vertical * vertical).max(0.0).sqrt();
-            let s = atan2_deg(horizontal, vertical.abs());
-            if s.is_finite() {
-                *o = s;
-            }
+            continue;
+        }
+        for x in (0..STEP).chain(w - STEP..w) {
+            out_row[x] = one(x);
+        }
+        let m = w - 2 * STEP;
+        let (left, right) = (&row[..m], &row[2 * STEP..]);
+        let (up_row, down_row) = (&above[STEP..w - STEP], &below[STEP..w - STEP]);
+        let (al, ar, ac) = (&a[..m], &a[2 * STEP..], &a[STEP..w - STEP]);
+        let inner = &mut out_row[STEP..w - STEP];
+        let by = [b[y], b[y0], b[y1]];
+        for i in 0..m {
+            inner[i] = slope_deg(
+                [left[i], right[i], up_row[i], down_row[i]],
+                [al[i], ar[i], ac[i]],
+                by,
+                up,
+            );
         }
     }
     out
 }
 
+/// The slope in degrees from the depths of the left, right, upper and lower neighbours
+/// (`t`), their ray coordinates `a` (left, right, centre column) and `b` (centre, upper,
+/// lower row); 0 when a neighbour has no depth or the normal is degenerate.
+#[inline(always)]
+fn slope_deg(t: [f32; 4], a: [f32; 3], b: [f32; 3], up: [f32; 3]) -> f32 {
+    let point = |t: f32, a: f32, b: f32| [t * a, t * b, t];
+    let (l, r) = (point(t[0], a[0], b[0]), point(t[1], a[1], b[0]));
+    let (tp, bt) = (point(t[2], a[2], b[1]), point(t[3], a[2], b[2]));
+    let p = [r[0] - l[0], r[1] - l[1], r[2] - l[2]];
+    let q = [bt[0] - tp[0], bt[1] - tp[1], bt[2] - tp[2]];
+    let nrm = [
+        p[1] * q[2] - p[2] * q[1],
+        p[2] * q[0] - p[0] * q[2],
+        p[0] * q[1] - p[1] * q[0],
+    ];
+    let vertical = nrm[0] * up[0] + nrm[1] * up[1] + nrm[2] * up[2];
+    let total = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
+    let horizontal = (total - vertical * vertical).max(0.0).sqrt();
+    let s = atan2_deg(horizontal, vertical.abs());
+    let finite = t[0].is_finite() && t[1].is_finite() && t[2].is_finite() && t[3].is_finite();
+    if finite && s.is_finite() {
+        s
+    } else {
+        0.0
+    }
+}
+
 /// `atan2(y, x)` in degrees for `y, x ≥ 0`, within 0.01° of the exact value; several
 /// times faster than `f32::atan2`, which dominated the slope field.
-#[inline]
+#[inline(always)]
 fn atan2_deg(y: f32, x: f32) -> f32 {
-    let (lo, hi) = if y < x { (y, x) } else { (x, y) };
+    // Branch-free selects (min/max), so callers' loops vectorise.
+    let (lo, hi) = (y.min(x), y.max(x));
     let r = lo / hi;
     // Minimax polynomial for atan on [0, 1] (max error about 1e-5 rad).
     let r2 = r * r;

@@ -13,6 +13,10 @@
 //!
 //! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
 
+use std::sync::Arc;
+
+use ndarray::Array2;
+
 use super::{Camera, Scene};
 
 /// Marks a pixel without a grid cell.
@@ -78,8 +82,9 @@ pub struct PolarGrid {
 }
 
 pub(crate) struct Geometry {
-    /// Optical depth, `INFINITY` where unknown or above the horizon.
-    pub depth: Vec<f32>,
+    /// Optical depth, `INFINITY` where unknown or above the horizon; shared with the
+    /// `depth` feature field rather than copied.
+    pub depth_field: Arc<Array2<f32>>,
     /// Ground-grid cell, `NO_CELL` for pixels without a ground point.
     pub cell: Vec<u32>,
     /// Horizontal distance from the camera's foot, `INFINITY` without a ground point.
@@ -139,7 +144,9 @@ impl Geometry {
         let rays = Rays::new(cam, w);
         let max_r2 = scene.max_range * scene.max_range;
         let cam_h = cam.pose.height;
-        let mut depth = vec![f32::INFINITY; n];
+        let mut depth_field = Array2::from_elem((h, w), f32::INFINITY);
+        // A fresh `from_elem` array is in standard layout, so this is the whole array.
+        let depth = depth_field.as_slice_mut().unwrap_or_default();
         let mut range = vec![f32::INFINITY; n];
         let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
@@ -244,7 +251,7 @@ impl Geometry {
             }
         }
         Geometry {
-            depth,
+            depth_field: Arc::new(depth_field),
             cell,
             range,
             polar,
@@ -260,6 +267,13 @@ impl Geometry {
             return None;
         }
         let ray = cam.ray_ground(x as f32, y as f32);
-        Some([self.depth[i] * ray[0], self.depth[i] * ray[1]])
+        let t = *self.depth().get(i)?;
+        Some([t * ray[0], t * ray[1]])
+    }
+
+    /// The optical depth of every pixel, row-major.
+    pub fn depth(&self) -> &[f32] {
+        // Standard layout by construction, so this is never the empty fallback.
+        self.depth_field.as_slice().unwrap_or_default()
     }
 }
