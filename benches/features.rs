@@ -8,8 +8,8 @@
 //! benchmark thread's CPU time (Linux `CLOCK_THREAD_CPUTIME_ID`), which stays meaningful
 //! on a machine shared with other jobs.
 
-use criterion::measurement::{Measurement, ValueFormatter};
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::Measurement;
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
 use synapse::scene::{FeatureKey, Scene};
 use synapse::scenegen::{generate, Class, SceneSpec};
 
@@ -40,38 +40,9 @@ fn scene(w: u32, h: u32) -> Scene {
     generate(&SceneSpec::new(w, h, 7)).unwrap()
 }
 
-/// CPU time of the calling thread, in nanoseconds.
-#[cfg(target_os = "linux")]
-fn thread_cpu_ns() -> u64 {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-#[cfg(not(target_os = "linux"))]
-fn thread_cpu_ns() -> u64 {
-    use std::sync::OnceLock;
-    static START: OnceLock<std::time::Instant> = OnceLock::new();
-    START
-        .get_or_init(std::time::Instant::now)
-        .elapsed()
-        .as_nanos() as u64
-}
-
-struct CpuTime;
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::CpuTime;
 
 /// Keeps the two measurements' results apart.
 fn prefix<M: 'static>() -> &'static str {
@@ -79,48 +50,6 @@ fn prefix<M: 'static>() -> &'static str {
         "cpu/"
     } else {
         ""
-    }
-}
-struct Nanos;
-
-impl ValueFormatter for Nanos {
-    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
-        let (div, unit) = if typical >= 1e6 {
-            (1e6, "ms (cpu)")
-        } else {
-            (1e3, "µs (cpu)")
-        };
-        values.iter_mut().for_each(|v| *v /= div);
-        unit
-    }
-    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
-        "ns (cpu)"
-    }
-    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
-        "ns"
-    }
-}
-
-impl Measurement for CpuTime {
-    type Intermediate = u64;
-    type Value = u64;
-    fn start(&self) -> u64 {
-        thread_cpu_ns()
-    }
-    fn end(&self, start: u64) -> u64 {
-        thread_cpu_ns().saturating_sub(start)
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, v: &u64) -> f64 {
-        *v as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &Nanos
     }
 }
 
@@ -211,7 +140,7 @@ fn scaling<M: Measurement + 'static>(c: &mut Criterion<M>) {
 criterion_group!(wall, all_fields, per_feature, scaling);
 criterion_group! {
     name = cpu_time;
-    config = Criterion::default().with_measurement(CpuTime);
+    config = Criterion::default().with_measurement(CpuTime::THREAD);
     targets = all_fields, per_feature, scaling
 }
 criterion_main!(wall, cpu_time);

@@ -21,8 +21,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use criterion::measurement::{Measurement, ValueFormatter};
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use synapse::check::program::Program;
 use synapse::demos::{Demo, DemoKind};
 use synapse::diagnostics::Diagnostic;
@@ -35,80 +34,9 @@ use synapse::scene::Scene;
 use synapse::solve::{solve, Backend};
 use synapse::synthetic::{make_demos, Labelling};
 
-/// CPU time of the whole process, in nanoseconds.
-#[cfg(target_os = "linux")]
-fn process_cpu_ns() -> u64 {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-#[cfg(not(target_os = "linux"))]
-fn process_cpu_ns() -> u64 {
-    use std::sync::OnceLock;
-    static START: OnceLock<std::time::Instant> = OnceLock::new();
-    START
-        .get_or_init(std::time::Instant::now)
-        .elapsed()
-        .as_nanos() as u64
-}
-
-struct CpuTime;
-struct Nanos;
-
-impl ValueFormatter for Nanos {
-    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
-        let (div, unit) = if typical >= 1e6 {
-            (1e6, "ms (cpu)")
-        } else {
-            (1e3, "µs (cpu)")
-        };
-        values.iter_mut().for_each(|v| *v /= div);
-        unit
-    }
-    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
-        "ns (cpu)"
-    }
-    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
-        "ns"
-    }
-}
-
-impl Measurement for CpuTime {
-    type Intermediate = u64;
-    type Value = u64;
-    fn start(&self) -> u64 {
-        process_cpu_ns()
-    }
-    fn end(&self, start: u64) -> u64 {
-        process_cpu_ns().saturating_sub(start)
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, v: &u64) -> f64 {
-        *v as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &Nanos
-    }
-}
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::CpuTime;
 
 /// Scenes loaded once, their fields cached across iterations.
 struct Loaded(HashMap<PathBuf, Arc<Scene>>);
@@ -225,9 +153,9 @@ fn partial_only(s: &Setup) {
 }
 
 fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
-    let t = process_cpu_ns();
+    let t = CpuTime::PROCESS.now();
     let out = f();
-    (out, (process_cpu_ns() - t) as f64 / 1e6)
+    (out, (CpuTime::PROCESS.now() - t) as f64 / 1e6)
 }
 
 const SIZES: [(usize, (u32, u32)); 4] = [
@@ -275,7 +203,7 @@ fn whole_masks(c: &mut Criterion<CpuTime>) {
 
 criterion_group! {
     name = cpu_time;
-    config = Criterion::default().with_measurement(CpuTime);
+    config = Criterion::default().with_measurement(CpuTime::PROCESS);
     targets = whole_masks
 }
 criterion_main!(cpu_time);

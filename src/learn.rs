@@ -100,6 +100,20 @@ pub struct LearnResult {
 }
 
 impl LearnResult {
+    /// The learned values by hole name (without `?`), for [`crate::writeback::write_back`].
+    pub fn new_values(&self) -> std::collections::BTreeMap<String, crate::writeback::NewValue> {
+        self.holes
+            .iter()
+            .map(|h| {
+                let value = crate::writeback::NewValue {
+                    value: h.value,
+                    interval: Some(h.interval),
+                };
+                (h.name.trim_start_matches('?').to_string(), value)
+            })
+            .collect()
+    }
+
     pub fn satisfied_demos(&self) -> usize {
         self.demos.iter().filter(|d| d.satisfied()).count()
     }

@@ -12,15 +12,13 @@
 //! `synapse sketch` dialogue does), so the sketch takes the literals that were understood
 //! and the step names the predicates the library lacks.
 
-use std::collections::BTreeMap;
-
 use crate::demos::Demo;
 use crate::diagnostics::Diagnostic;
 use crate::learn::{evaluate_demos, learn, pick_preference, LearnOptions, SceneProvider};
 use crate::load::Compiled;
 use crate::nl::{ExplanationParser, Parse};
 use crate::sketch::{labels_of, update_sketch, vocabulary, Change, Signature, SketchRequest};
-use crate::writeback::{write_back, NewValue};
+use crate::writeback::write_back;
 
 /// What one demonstration did to the program.
 #[derive(Debug, Clone)]
@@ -169,19 +167,7 @@ impl Lifelong<'_> {
             return Ok(None);
         };
         let result = learn(program, pref, seen, self.scenes, self.options)?;
-        let values: BTreeMap<String, NewValue> = result
-            .holes
-            .iter()
-            .map(|h| {
-                (
-                    h.name.trim_start_matches('?').to_string(),
-                    NewValue {
-                        value: h.value,
-                        interval: Some(h.interval),
-                    },
-                )
-            })
-            .collect();
+        let values = result.new_values();
         let summary = format!(
             "Learned by `synapse learn --from-sentences` from the first {} demonstrations ({} satisfied).",
             seen.len(),

@@ -7,9 +7,7 @@ use std::path::PathBuf;
 
 use serde_json::json;
 
-use super::{
-    compile_file, report, LibraryArgs, LoadFailure, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK,
-};
+use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
 use crate::demos::{self, DemoKind};
 use crate::diagnostics::Diagnostic;
 use crate::eval::evaluate;
@@ -30,18 +28,10 @@ pub struct EvalArgs {
 }
 
 pub fn run(args: EvalArgs) -> i32 {
-    let compiled = match compile_file(&args.program, &args.lib) {
+    let compiled = match super::checked_program(&args.program, &args.lib, args.format) {
         Ok(c) => c,
-        Err(LoadFailure::Io(m)) => return super::usage_error(&m),
-        Err(LoadFailure::NotUtf8(f)) => {
-            report(&f.1, &[f.0], args.format);
-            return EXIT_INPUT_ERROR;
-        }
+        Err(code) => return code,
     };
-    if compiled.has_errors() {
-        report(&compiled.sources, &compiled.diagnostics, args.format);
-        return EXIT_INPUT_ERROR;
-    }
     let program = &compiled.checked.program;
     let fail = |d: Diagnostic| {
         report(&compiled.sources, &[d], args.format);

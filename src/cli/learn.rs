@@ -1,19 +1,18 @@
 //! `synapse learn PROGRAM --demos FILE [-o OUT | --write] [--format json]`
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use serde_json::json;
 
-use super::{compile_file, report, LibraryArgs, LoadFailure, OutputFormat};
+use super::{report, LibraryArgs, OutputFormat};
 use super::{EXIT_INPUT_ERROR, EXIT_OK, EXIT_USAGE};
 use crate::demos;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::fsutil::write_atomic;
 use crate::learn::{learn, pick_preference, LearnOptions, LearnResult};
 use crate::solve::{Backend, Interval, Limits};
-use crate::writeback::{number, write_back, NewValue};
+use crate::writeback::{number, write_back};
 
 #[derive(clap::Args, Debug)]
 pub struct LearnArgs {
@@ -68,18 +67,10 @@ pub fn run(args: LearnArgs) -> i32 {
     let Some(program_path) = args.program.clone() else {
         return super::usage_error("learn needs a PROGRAM (or --from-sentences)");
     };
-    let compiled = match compile_file(&program_path, &args.lib) {
+    let compiled = match super::checked_program(&program_path, &args.lib, args.format) {
         Ok(c) => c,
-        Err(LoadFailure::Io(m)) => return super::usage_error(&m),
-        Err(LoadFailure::NotUtf8(f)) => {
-            report(&f.1, &[f.0], args.format);
-            return EXIT_INPUT_ERROR;
-        }
+        Err(code) => return code,
     };
-    if compiled.has_errors() {
-        report(&compiled.sources, &compiled.diagnostics, args.format);
-        return EXIT_INPUT_ERROR;
-    }
     let fail = |d: Diagnostic| {
         report(&compiled.sources, &[d], args.format);
         EXIT_INPUT_ERROR
@@ -145,19 +136,7 @@ pub fn run(args: LearnArgs) -> i32 {
             .with_hint("`synapse explain PROGRAM --demos FILE` says why, demonstration by demonstration"),
         );
     }
-    let values: BTreeMap<String, NewValue> = result
-        .holes
-        .iter()
-        .map(|h| {
-            (
-                h.name.trim_start_matches('?').to_string(),
-                NewValue {
-                    value: h.value,
-                    interval: Some(h.interval),
-                },
-            )
-        })
-        .collect();
+    let values = result.new_values();
     let summary = format!(
         "Learned by `synapse learn` from {} demonstrations ({} satisfied, {} of {} labelled pixels).",
         result.demos.len(),

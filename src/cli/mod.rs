@@ -176,6 +176,28 @@ pub fn compile_file(path: &Path, lib: &LibraryArgs) -> Result<Compiled, LoadFail
     Ok(compile(root, &FsResolver::from_env(&lib.lib)))
 }
 
+/// Reads and compiles a program that must check cleanly (for `run`, `learn`, `eval`,
+/// `explain`). On failure the diagnostics are reported and the exit code returned.
+pub fn checked_program(
+    path: &Path,
+    lib: &LibraryArgs,
+    format: OutputFormat,
+) -> Result<Compiled, i32> {
+    let compiled = match compile_file(path, lib) {
+        Ok(c) => c,
+        Err(LoadFailure::Io(m)) => return Err(usage_error(&m)),
+        Err(LoadFailure::NotUtf8(f)) => {
+            report(&f.1, &[f.0], format);
+            return Err(EXIT_INPUT_ERROR);
+        }
+    };
+    if compiled.has_errors() {
+        report(&compiled.sources, &compiled.diagnostics, format);
+        return Err(EXIT_INPUT_ERROR);
+    }
+    Ok(compiled)
+}
+
 /// Prints a usage or I/O error and returns exit code 2.
 pub fn usage_error(message: &str) -> i32 {
     eprintln!("error: {message}");

@@ -5,9 +5,7 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use super::{
-    compile_file, report, LibraryArgs, LoadFailure, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK,
-};
+use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::{evaluate, hole_values, FeatureSource};
 use crate::fsutil::write_atomic;
@@ -62,18 +60,10 @@ fn parse_holes(text: &str) -> Result<HoleAssignments, String> {
 
 pub fn run(args: RunArgs) -> i32 {
     let started = Instant::now();
-    let compiled = match compile_file(&args.program, &args.lib) {
+    let compiled = match super::checked_program(&args.program, &args.lib, args.format) {
         Ok(c) => c,
-        Err(LoadFailure::Io(m)) => return super::usage_error(&m),
-        Err(LoadFailure::NotUtf8(f)) => {
-            report(&f.1, &[f.0], args.format);
-            return EXIT_INPUT_ERROR;
-        }
+        Err(code) => return code,
     };
-    if compiled.has_errors() {
-        report(&compiled.sources, &compiled.diagnostics, args.format);
-        return EXIT_INPUT_ERROR;
-    }
     let fail = |d: Diagnostic| {
         report(&compiled.sources, &[d], args.format);
         EXIT_INPUT_ERROR

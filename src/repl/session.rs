@@ -7,7 +7,6 @@
 //! break a program that checked is refused (the program stays as it was); `dirty` is set
 //! by every change of `text` since the last load or save.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -38,7 +37,7 @@ use crate::solve::Limits;
 use crate::source::SourceMap;
 use crate::syntax::ast::Item;
 use crate::syntax::parse_file;
-use crate::writeback::{number, write_back, NewValue};
+use crate::writeback::{number, write_back};
 
 /// Settings fixed when a session starts.
 #[derive(Debug, Clone)]
@@ -736,19 +735,7 @@ impl Session {
             }
             LearnEnd::Done(r) => (*r).map_err(|d| self.reported(vec![d]))?,
         };
-        let values: BTreeMap<String, NewValue> = result
-            .holes
-            .iter()
-            .map(|h| {
-                (
-                    h.name.trim_start_matches('?').to_string(),
-                    NewValue {
-                        value: h.value,
-                        interval: Some(h.interval),
-                    },
-                )
-            })
-            .collect();
+        let values = result.new_values();
         let summary = format!(
             "Learned in the REPL from {} demonstrations ({} satisfied).",
             result.demos.len(),
