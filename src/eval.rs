@@ -242,6 +242,14 @@ pub fn evaluate(
                         *o ^= take;
                     }
                 }
+                // `otherwise` (or any rule that holds everywhere) with a constant label.
+                (Tile::Scalar(_), Tile::Scalar(l)) => {
+                    let label = as_label(l);
+                    for (o, p) in open[..len].iter_mut().zip(out.iter_mut()) {
+                        *p = if *o != 0 { label } else { *p };
+                        *o = 0;
+                    }
+                }
                 (cond, result) => {
                     for i in 0..len {
                         if open[i] == 1 && cond.at(i) != 0.0 {
