@@ -7,14 +7,23 @@ fn synapse() -> Command {
     Command::cargo_bin("synapse").expect("the synapse binary is built")
 }
 
+/// Every `.syn` file under `examples/`, at any depth.
 fn examples() -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|e| e == "syn"))
-            .map(|p| p.display().to_string())
-            .collect();
+    fn walk(dir: &Path, out: &mut Vec<String>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "syn") {
+                out.push(path.display().to_string());
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"),
+        &mut v,
+    );
     v.sort();
     v
 }
