@@ -5,11 +5,17 @@
 //! 960×540 scene in ≤ 30 ms on one core.
 //!
 //! Two measurements: wall time (criterion's default) and, in the `cpu/` groups, the
-//! benchmark thread's CPU time (Linux `CLOCK_THREAD_CPUTIME_ID`), which stays meaningful
-//! on a machine shared with other jobs.
+//! benchmark thread's CPU time (Linux `CLOCK_THREAD_CPUTIME_ID`, which includes the
+//! kernel's page faults), which stays meaningful on a machine shared with other jobs.
+//!
+//! Two memory regimes (see `synapse::memory`): `all_fields_960x540` with freed memory kept
+//! for reuse, as the binary runs (a process handling scene after scene), and
+//! `all_fields_960x540_fresh_pages`, where every field lands on pages fresh from the
+//! kernel, as for the first scene of a process. Everything else runs in the first regime.
 
 use criterion::measurement::Measurement;
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use synapse::memory::{set_freed_memory, FreedMemory};
 use synapse::scene::{FeatureKey, Scene};
 use synapse::scenegen::{generate, Class, SceneSpec};
 
@@ -29,11 +35,13 @@ fn all_keys() -> Vec<FeatureKey> {
     keys
 }
 
-fn compute_all(scene: &Scene, keys: &[FeatureKey]) {
+/// Computes the fields and returns the scene, so that freeing them is not timed.
+fn compute_all(scene: Scene, keys: &[FeatureKey]) -> Scene {
     for key in keys {
         // Benches may unwrap: generated scenes are valid.
         std::hint::black_box(scene.feature(key).unwrap());
     }
+    scene
 }
 
 fn scene(w: u32, h: u32) -> Scene {
@@ -56,10 +64,22 @@ fn prefix<M: 'static>() -> &'static str {
 fn all_fields<M: Measurement + 'static>(c: &mut Criterion<M>) {
     let keys = all_keys();
     let base = scene(960, 540);
+    set_freed_memory(FreedMemory::ReturnToKernel);
+    c.bench_function(
+        &format!("{}all_fields_960x540_fresh_pages", prefix::<M>()),
+        |b| {
+            b.iter_batched(
+                || base.clone(),
+                |s| compute_all(s, &keys),
+                BatchSize::LargeInput,
+            )
+        },
+    );
+    set_freed_memory(FreedMemory::KeepForReuse);
     c.bench_function(&format!("{}all_fields_960x540", prefix::<M>()), |b| {
         b.iter_batched(
             || base.clone(),
-            |s| compute_all(&s, &keys),
+            |s| compute_all(s, &keys),
             BatchSize::LargeInput,
         )
     });
@@ -75,7 +95,7 @@ fn all_fields<M: Measurement + 'static>(c: &mut Criterion<M>) {
         |b| {
             b.iter_batched(
                 || flat.clone(),
-                |s| compute_all(&s, &keys),
+                |s| compute_all(s, &keys),
                 BatchSize::LargeInput,
             )
         },
@@ -86,7 +106,14 @@ fn per_feature<M: Measurement + 'static>(c: &mut Criterion<M>) {
     let base = scene(960, 540);
     let mut group = c.benchmark_group(format!("{}feature_960x540", prefix::<M>()));
     group.bench_function("geometry", |b| {
-        b.iter_batched(|| base.clone(), |s| s.ground_grid(), BatchSize::LargeInput)
+        b.iter_batched(
+            || base.clone(),
+            |s| {
+                s.ground_grid();
+                s
+            },
+            BatchSize::LargeInput,
+        )
     });
     let keys = [
         FeatureKey::Terrain,
@@ -107,7 +134,10 @@ fn per_feature<M: Measurement + 'static>(c: &mut Criterion<M>) {
                     s.ground_grid();
                     s
                 },
-                |s| s.feature(&key).unwrap(),
+                |s| {
+                    std::hint::black_box(s.feature(&key).unwrap());
+                    s
+                },
                 BatchSize::LargeInput,
             )
         });
@@ -128,7 +158,7 @@ fn scaling<M: Measurement + 'static>(c: &mut Criterion<M>) {
             |b, base| {
                 b.iter_batched(
                     || base.clone(),
-                    |s| compute_all(&s, &keys),
+                    |s| compute_all(s, &keys),
                     BatchSize::LargeInput,
                 )
             },

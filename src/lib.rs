@@ -20,6 +20,7 @@ pub mod learn;
 pub mod lifelong;
 pub mod load;
 pub mod lsp;
+pub mod memory;
 pub mod nl;
 pub mod partial;
 pub mod perceive;

@@ -2,6 +2,8 @@
 
 fn main() {
     restore_default_sigpipe();
+    // Scenes come one after another in the REPL and in perception; reuse their memory.
+    synapse::memory::set_freed_memory(synapse::memory::FreedMemory::KeepForReuse);
     std::process::exit(synapse::cli::main());
 }
 

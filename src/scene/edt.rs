@@ -32,22 +32,32 @@ impl Edt {
         self.v.resize(n, 0);
         self.z.resize(n + 1, 0.0);
 
-        // Pass 1 along columns: a column without sites stays infinite, which is most of
-        // them for small objects, so check first.
-        for c in 0..cols {
-            if !(0..rows).any(|r| sites[r * cols + c]) {
-                continue;
+        // Pass 1 along columns. For binary sites the 1-D transform is the distance to the
+        // nearest site in the column: a downward and an upward running count, done a row
+        // at a time for all columns so that memory is read in order (and vectorised);
+        // `INFINITY + 1` stays infinite for columns without sites.
+        let run = &mut self.d[..cols];
+        run.fill(f32::INFINITY);
+        for r in 0..rows {
+            let (line, row) = (
+                &sites[r * cols..(r + 1) * cols],
+                &mut out[r * cols..(r + 1) * cols],
+            );
+            for ((g, &site), o) in run.iter_mut().zip(line).zip(row) {
+                *g = if site { 0.0 } else { *g + 1.0 };
+                *o = *g;
             }
-            for r in 0..rows {
-                self.f[r] = if sites[r * cols + c] {
-                    0.0
-                } else {
-                    f32::INFINITY
-                };
-            }
-            self.line(rows);
-            for r in 0..rows {
-                out[r * cols + c] = self.d[r];
+        }
+        run.fill(f32::INFINITY);
+        for r in (0..rows).rev() {
+            let (line, row) = (
+                &sites[r * cols..(r + 1) * cols],
+                &mut out[r * cols..(r + 1) * cols],
+            );
+            for ((g, &site), o) in run.iter_mut().zip(line).zip(row) {
+                *g = if site { 0.0 } else { *g + 1.0 };
+                let nearest = o.min(*g);
+                *o = nearest * nearest;
             }
         }
         // Pass 2 along rows.

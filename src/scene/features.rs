@@ -34,7 +34,7 @@ use std::sync::Arc;
 use ndarray::Array2;
 
 use super::edt::Edt;
-use super::geometry::{NO_CELL, POLAR_RANGE_BITS};
+use super::geometry::NO_CELL;
 use super::{Scene, SceneError};
 
 /// The paper's neighbourhood for `is_in_the_way`: 1 m on each side.
@@ -209,57 +209,68 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
 
 #[inline(never)] // keeps each field visible in profiles
 fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
-    let n = scene.len();
-    let mut out = vec![f32::INFINITY; n];
+    let (w, n) = (scene.width as usize, scene.len());
     let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class))
     else {
-        return out;
+        return vec![f32::INFINITY; n];
     };
     let g = scene.geometry();
-    let nr = g.polar_grid.nr;
-    let split = |c: u32| {
-        (
-            (c >> POLAR_RANGE_BITS) as usize,
-            (c & ((1 << POLAR_RANGE_BITS) - 1)) as usize,
-        )
-    };
+    let polar = g.polar_grid;
+    let nr = polar.nr;
     // Range columns only for the directions the object occupies (a person spans a few of
     // hundreds): nearest contact range per bin, then a suffix minimum along each column.
-    let mut slot_of = vec![u32::MAX; g.polar_grid.na];
+    let mut slot_of = vec![u32::MAX; polar.na];
+    let mut occupied = Vec::new();
     let mut columns: Vec<f32> = Vec::new();
     for p in contact_pixels(scene, mask, pixels) {
-        let c = g.polar[p as usize];
-        if c == NO_CELL {
+        let Some((a, range)) = g.polar(p as usize) else {
             continue;
-        }
-        let (a, r) = split(c);
+        };
         if slot_of[a] == u32::MAX {
-            slot_of[a] = (columns.len() / nr) as u32;
+            slot_of[a] = occupied.len() as u32;
+            occupied.push(a);
             columns.resize(columns.len() + nr, f32::INFINITY);
         }
-        let v = &mut columns[slot_of[a] as usize * nr + r];
-        *v = v.min(g.range[p as usize]);
+        let v = &mut columns[slot_of[a] as usize * nr + polar.range_bin(range)];
+        *v = v.min(range);
     }
-    if !columns.is_empty() {
-        for column in columns.chunks_exact_mut(nr) {
-            let mut best = f32::INFINITY;
-            for v in column.iter_mut().rev() {
-                best = best.min(*v);
-                *v = best;
-            }
+    for column in columns.chunks_exact_mut(nr) {
+        let mut best = f32::INFINITY;
+        for v in column.iter_mut().rev() {
+            best = best.min(*v);
+            *v = best;
         }
-        for ((o, &c), &range) in out.iter_mut().zip(&g.polar).zip(&g.range) {
-            if c == NO_CELL {
-                continue;
-            }
-            let (a, r) = split(c);
-            let slot = slot_of[a];
-            if slot != u32::MAX {
-                let ahead = columns[slot as usize * nr + r];
+    }
+    // Row by row, so that each output row is written once while it is in cache: fill it,
+    // then place the pixels of every occupied bin that fall in it (a bin's pixels are in
+    // increasing order, so each bin keeps a cursor).
+    let index = g.by_azimuth();
+    let mut bins: Vec<(&[u32], &[f32], &[f32])> = occupied
+        .iter()
+        .zip(columns.chunks_exact(nr))
+        .map(|(&a, column)| {
+            let (pixels, ranges) = index.bin(a);
+            (pixels, ranges, column)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(n);
+    for row_end in (1..=n / w.max(1)).map(|y| y * w) {
+        let row_start = out.len();
+        out.resize(row_end, f32::INFINITY);
+        let row = &mut out[row_start..];
+        for (pixels, ranges, column) in &mut bins {
+            // A few pixels per row and bin: walking beats a binary search (cache misses).
+            let here = pixels
+                .iter()
+                .position(|&p| p as usize >= row_end)
+                .unwrap_or(pixels.len());
+            for (&p, &range) in pixels[..here].iter().zip(&ranges[..here]) {
+                let ahead = column[polar.range_bin(range)];
                 if ahead.is_finite() {
-                    *o = (ahead - range).max(0.0);
+                    row[p as usize - row_start] = (ahead - range).max(0.0);
                 }
             }
+            (*pixels, *ranges) = (&pixels[here..], &ranges[here..]);
         }
     }
     for &p in pixels {
@@ -272,11 +283,10 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
 fn in_the_way(scene: &Scene) -> Vec<f32> {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let n = w * h;
-    let mut free: Vec<bool> = scene
-        .terrain
-        .iter()
-        .map(|&t| scene.traversable[t as usize])
-        .collect();
+    // Traversable pixels, plus one `false` entry that off-image neighbours point at.
+    let mut free: Vec<bool> = Vec::with_capacity(n + 1);
+    free.extend(scene.terrain.iter().map(|&t| scene.traversable[t as usize]));
+    free.push(false);
     for pixels in scene.object_pixels.values() {
         for &p in pixels {
             free[p as usize] = false;
@@ -294,29 +304,39 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
     let (wf, hf) = (w as f32, h as f32);
     let mut out = vec![0.0; n];
+    // Per row: each neighbour's pixel index (or the `false` entry) in a branch-free loop
+    // over zipped slices that vectorises, then the lookups.
+    let mut neighbours = [(); 4].map(|_| vec![n as u32; w]);
     for y in 0..h {
         let b = (y as f32 - k.cy) / k.fy;
-        for (x, &ax) in a.iter().enumerate() {
-            let i = y * w + x;
-            if g.cell[i] == NO_CELL {
-                continue;
-            }
-            let t = depth[i];
-            let c = [t * ax, t * b, t];
-            let all_free = offsets.iter().all(|o| {
-                let z = c[2] + o[2];
-                if z <= 1e-4 {
-                    return false;
-                }
+        let span = y * w..(y + 1) * w;
+        let (cells, depths) = (&g.cell[span.clone()], &depth[span.clone()]);
+        for (&[ox, oy, oz], index) in offsets.iter().zip(neighbours.iter_mut()) {
+            let columns = a.iter().zip(cells).zip(depths).zip(index.iter_mut());
+            for (((&ax, &cell), &t), index) in columns {
+                let z = t + oz;
                 let inv = 1.0 / z;
                 // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
-                let u = k.fx * (c[0] + o[0]) * inv + k.cx + 0.5;
-                let v = k.fy * (c[1] + o[1]) * inv + k.cy + 0.5;
-                u >= 0.0 && v >= 0.0 && u < wf && v < hf && free[v as usize * w + u as usize]
-            });
-            if all_free {
-                out[i] = 1.0;
+                let u = k.fx * (t * ax + ox) * inv + k.cx + 0.5;
+                let v = k.fy * (t * b + oy) * inv + k.cy + 0.5;
+                let inside =
+                    (cell != NO_CELL) & (z > 1e-4) & (u >= 0.0) & (v >= 0.0) & (u < wf) & (v < hf);
+                // Clamped first (`max` also maps NaN to 0), so the conversions need no
+                // saturation and the loop vectorises.
+                let (ui, vi) = (u.max(0.0).min(wf - 1.0), v.max(0.0).min(hf - 1.0));
+                // SAFETY: `ui` and `vi` are finite and within `0..w` and `0..h`.
+                let (ui, vi): (u32, u32) =
+                    unsafe { (ui.to_int_unchecked(), vi.to_int_unchecked()) };
+                let at = vi.wrapping_mul(w as u32).wrapping_add(ui);
+                *index = if inside { at } else { n as u32 };
             }
+        }
+        let [n0, n1, n2, n3] = &neighbours;
+        let rows = out[span].iter_mut().zip(n0).zip(n1).zip(n2).zip(n3);
+        for ((((o, &i0), &i1), &i2), &i3) in rows {
+            let all_free =
+                free[i0 as usize] & free[i1 as usize] & free[i2 as usize] & free[i3 as usize];
+            *o = if all_free { 1.0 } else { 0.0 };
         }
     }
     out
@@ -490,4 +510,95 @@ fn bay_cells(line: &[bool], nx: usize, ny: usize, max_gap: f32) -> Vec<bool> {
         scan(&|k| k * nx + ix, ny, &mut buf);
     }
     within
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+
+    use super::*;
+    use crate::scenegen::{generate_parts, SceneSpec};
+
+    /// Generated scenes: with a depth map, on the flat-ground model, and with a rolled
+    /// camera looking steeply down (rays behind the camera's foot, slanted bins).
+    fn scenes() -> Vec<Scene> {
+        let spec = SceneSpec::new(200, 113, 5);
+        let with_depth = generate_parts(&spec).unwrap();
+        let mut flat = generate_parts(&SceneSpec {
+            with_depth: false,
+            ..spec.clone()
+        })
+        .unwrap();
+        flat.depth = None;
+        let mut rolled = flat.clone();
+        rolled.pose.roll_deg = 20.0;
+        rolled.pose.pitch_deg = 55.0;
+        [with_depth, flat, rolled]
+            .into_iter()
+            .map(|parts| parts.into_scene(None).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn the_azimuth_index_holds_every_binned_pixel_once_in_order() {
+        for scene in scenes() {
+            let g = scene.geometry();
+            let index = g.by_azimuth();
+            let mut seen = vec![false; scene.len()];
+            for a in 0..g.polar_grid.na {
+                let (pixels, ranges) = index.bin(a);
+                assert!(pixels.windows(2).all(|p| p[0] < p[1]), "bin {a} in order");
+                for (&p, &range) in pixels.iter().zip(ranges) {
+                    assert_eq!(g.polar(p as usize), Some((a, range)), "pixel {p}");
+                    assert!(!std::mem::replace(&mut seen[p as usize], true));
+                }
+            }
+            for (p, &s) in seen.iter().enumerate() {
+                assert_eq!(s, g.polar(p).is_some(), "pixel {p} indexed iff it has a bin");
+            }
+            assert!(seen.iter().filter(|&&s| s).count() > scene.len() / 3);
+        }
+    }
+
+    /// `frontal_distance` against its definition, pixel by pixel: the nearest contact of
+    /// the object in the pixel's azimuth bin at or beyond its range bin, minus its range.
+    #[test]
+    fn frontal_distance_matches_its_definition() {
+        for scene in scenes() {
+            let g = scene.geometry();
+            let polar = g.polar_grid;
+            for class in ["person", "pole", "car", "tree", "wall", "entrance"] {
+                let (mask, pixels) = (&scene.objects[class], &scene.object_pixels[class]);
+                let mut contacts: HashMap<usize, Vec<f32>> = HashMap::new();
+                for p in contact_pixels(&scene, mask, pixels) {
+                    if let Some((a, range)) = g.polar(p as usize) {
+                        contacts.entry(a).or_default().push(range);
+                    }
+                }
+                let field = frontal_distance(&scene, class);
+                for p in 0..scene.len() {
+                    let expected = if mask[p] {
+                        0.0
+                    } else if let Some((a, range)) = g.polar(p) {
+                        let ahead = contacts
+                            .get(&a)
+                            .into_iter()
+                            .flatten()
+                            .filter(|&&r| polar.range_bin(r) >= polar.range_bin(range))
+                            .fold(f32::INFINITY, |m, &r| m.min(r));
+                        if ahead.is_finite() {
+                            (ahead - range).max(0.0)
+                        } else {
+                            f32::INFINITY
+                        }
+                    } else {
+                        f32::INFINITY
+                    };
+                    assert_eq!(field[p], expected, "{class}, pixel {p}");
+                }
+                let finite = field.iter().filter(|v| v.is_finite()).count();
+                assert!(pixels.is_empty() || finite > pixels.len(), "{class}: {finite}");
+            }
+        }
+    }
 }

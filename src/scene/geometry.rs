@@ -13,7 +13,7 @@
 //!
 //! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use ndarray::Array2;
 
@@ -35,8 +35,6 @@ const MIN_FORWARD_M: f32 = 0.05;
 /// Points more than ~84° to the side have no azimuth bin; this bounds the polar grid's
 /// width whatever the camera (a point near the camera's foot can have any Y/X).
 const MAX_LATERAL_SLOPE: f32 = 10.0;
-/// A polar bin is stored as `azimuth << POLAR_RANGE_BITS | range`.
-pub const POLAR_RANGE_BITS: u32 = 16;
 
 /// An axis-aligned grid on the ground: cell `(ix, iy)` covers
 /// `[x0 + ix·cell, x0 + (ix+1)·cell) × [y0 + iy·cell, …)`, stored at `iy · nx + ix`.
@@ -70,8 +68,11 @@ impl GroundGrid {
     }
 }
 
-/// Bins of (lateral slope `Y/X`, range `√(X²+Y²)`) around the camera; a pixel's bin
-/// `(a, r)` is packed as `a << POLAR_RANGE_BITS | r`.
+/// Bins of (lateral slope `Y/X`, range `√(X²+Y²)`) around the camera's foot.
+///
+/// A ground point's lateral slope is its viewing ray's `ray_y / ray_x` (the point is
+/// `depth × ray`), so the azimuth bin is a property of the pixel alone, monotonic along
+/// each image row: the pixels of a run of bins are one run of columns per row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolarGrid {
     pub t0: f32,
@@ -81,18 +82,49 @@ pub struct PolarGrid {
     pub nr: usize,
 }
 
+impl PolarGrid {
+    /// The (fractional) azimuth bin of a lateral slope; bin `a` is `a ≤ key < a + 1`.
+    #[inline]
+    fn key(&self, slope: f32) -> f32 {
+        (slope - self.t0) / self.dt
+    }
+
+    /// The range bin of a horizontal range; every indexed pixel's is inside the grid.
+    #[inline]
+    pub fn range_bin(&self, range: f32) -> usize {
+        ((range / self.dr) as usize).min(self.nr.saturating_sub(1))
+    }
+}
+
 pub(crate) struct Geometry {
     /// Optical depth, `INFINITY` where unknown or above the horizon; shared with the
     /// `depth` feature field rather than copied.
     pub depth_field: Arc<Array2<f32>>,
     /// Ground-grid cell, `NO_CELL` for pixels without a ground point.
     pub cell: Vec<u32>,
-    /// Horizontal distance from the camera's foot, `INFINITY` without a ground point.
-    pub range: Vec<f32>,
-    /// Packed polar-grid bin, `NO_CELL` without a ground point or azimuth.
-    pub polar: Vec<u32>,
     pub grid: GroundGrid,
     pub polar_grid: PolarGrid,
+    /// Built on the first frontal distance, shared by all of them.
+    by_azimuth: OnceLock<AzimuthIndex>,
+    rays: Rays,
+    width: usize,
+}
+
+/// The pixels with a polar bin, grouped by azimuth bin (a counting sort): bin `a` holds
+/// entries `start[a]..start[a + 1]`, each a pixel index, in increasing order, and its
+/// horizontal range. A frontal distance visits only the bins its object occupies.
+pub(crate) struct AzimuthIndex {
+    start: Vec<u32>,
+    pixel: Vec<u32>,
+    range: Vec<f32>,
+}
+
+impl AzimuthIndex {
+    /// The pixels of azimuth bin `a` and their horizontal ranges.
+    pub fn bin(&self, a: usize) -> (&[u32], &[f32]) {
+        let (lo, hi) = (self.start[a] as usize, self.start[a + 1] as usize);
+        (&self.pixel[lo..hi], &self.range[lo..hi])
+    }
 }
 
 /// Per-pixel rays without per-pixel matrix products: the ground-frame ray of pixel
@@ -124,16 +156,6 @@ impl Rays {
         let [_, r1, r2] = self.cols;
         [r1[0] * b + r2[0], r1[1] * b + r2[1], r1[2] * b + r2[2]]
     }
-
-    #[inline]
-    fn ray(&self, row: &[f32; 3], x: usize) -> [f32; 3] {
-        let (ax, r0) = (self.a[x], self.cols[0]);
-        [
-            row[0] + ax * r0[0],
-            row[1] + ax * r0[1],
-            row[2] + ax * r0[2],
-        ]
-    }
 }
 
 impl Geometry {
@@ -144,45 +166,47 @@ impl Geometry {
         let rays = Rays::new(cam, w);
         let max_r2 = scene.max_range * scene.max_range;
         let cam_h = cam.pose.height;
-        let mut depth_field = Array2::from_elem((h, w), f32::INFINITY);
-        // A fresh `from_elem` array is in standard layout, so this is the whole array.
-        let depth = depth_field.as_slice_mut().unwrap_or_default();
-        let mut range = vec![f32::INFINITY; n];
+        let [r0x, r0y, r0z] = rays.cols[0];
+        // Pass 1: the optical depth, and the extent of the ground points. Pass 2 recomputes
+        // the points, which is cheaper than storing them. Every array is written once, a
+        // row at a time, by branch-free loops over zipped slices (so they vectorise).
+        let mut depth: Vec<f32> = Vec::with_capacity(n);
         let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut tmin, mut tmax) = (f32::INFINITY, f32::NEG_INFINITY);
-
-        // Pass 1: depth, range and the extent of the ground points. Ground points are
-        // recomputed in pass 2 rather than stored: arithmetic is cheaper than memory here.
         for y in 0..h {
             let row = rays.row(y);
-            for x in 0..w {
-                let i = y * w + x;
-                let ray = rays.ray(&row, x);
-                let t = match &scene.depth {
-                    Some(d) => d[i],
-                    None if ray[2] < -1e-6 => cam_h / -ray[2],
-                    None => continue,
+            match &scene.depth {
+                // Finite and positive or `INFINITY`, by the scene's invariant.
+                Some(d) => depth.extend_from_slice(&d[y * w..(y + 1) * w]),
+                None => depth.extend(rays.a.iter().map(|&a| {
+                    let z = row[2] + a * r0z;
+                    if z < -1e-6 {
+                        cam_h / -z
+                    } else {
+                        f32::INFINITY
+                    }
+                })),
+            }
+            for (&a, &t) in rays.a.iter().zip(&depth[y * w..]) {
+                let (rx, ry) = (row[0] + a * r0x, row[1] + a * r0y);
+                let (px, py) = (t * rx, t * ry);
+                let valid = t.is_finite() & (px * px + py * py <= max_r2);
+                let (vx, vy) = if valid {
+                    (px, py)
+                } else {
+                    (f32::NAN, f32::NAN)
                 };
-                if !t.is_finite() {
-                    continue;
-                }
-                depth[i] = t;
-                let (px, py) = (t * ray[0], t * ray[1]);
-                let r2 = px * px + py * py;
-                if r2 > max_r2 {
-                    continue;
-                }
-                range[i] = r2.sqrt();
-                xmin = xmin.min(px);
-                xmax = xmax.max(px);
-                ymin = ymin.min(py);
-                ymax = ymax.max(py);
-                if px > MIN_FORWARD_M && (py / px).abs() <= MAX_LATERAL_SLOPE {
-                    let slope = py / px;
-                    tmin = tmin.min(slope);
-                    tmax = tmax.max(slope);
-                }
+                // `min`/`max` ignore NaN.
+                xmin = xmin.min(vx);
+                xmax = xmax.max(vx);
+                ymin = ymin.min(vy);
+                ymax = ymax.max(vy);
+                let slope = ry / rx;
+                let has_azimuth = valid & (px > MIN_FORWARD_M) & (slope.abs() <= MAX_LATERAL_SLOPE);
+                let vs = if has_azimuth { slope } else { f32::NAN };
+                tmin = tmin.min(vs);
+                tmax = tmax.max(vs);
             }
         }
 
@@ -220,43 +244,55 @@ impl Geometry {
             nr: (scene.max_range / FRONTAL_RANGE_BIN_M) as usize + 2,
         };
 
-        // Pass 2: grid cells and polar bins.
-        let mut cell = vec![NO_CELL; n];
-        let mut polar = vec![NO_CELL; n];
-        let (inv_cell, inv_dt, inv_dr) = (1.0 / grid.cell, 1.0 / dt, 1.0 / polar_grid.dr);
+        // Pass 2: grid cells, computed into a row buffer by a branch-free loop that
+        // vectorises. The cell index is formed in `f32`, exact because a grid has far
+        // fewer than 2²⁴ cells (`MAX_GRID_CELLS` plus its border), and SSE2 has no 32-bit
+        // integer multiply.
+        debug_assert!(grid.len() < 1 << 24);
+        let inv_cell = 1.0 / grid.cell;
+        let (nx, ny) = (grid.nx as f32, grid.ny as f32);
+        let mut cell: Vec<u32> = Vec::with_capacity(n);
+        let mut row_cells = vec![NO_CELL; w];
         for y in 0..h {
             let row = rays.row(y);
-            for x in 0..w {
-                let i = y * w + x;
-                if !range[i].is_finite() {
-                    continue;
-                }
-                let ray = rays.ray(&row, x);
-                let (px, py) = (depth[i] * ray[0], depth[i] * ray[1]);
+            let columns = rays
+                .a
+                .iter()
+                .zip(&depth[y * w..(y + 1) * w])
+                .zip(&mut row_cells);
+            for ((&a, &t), out) in columns {
+                let (px, py) = (t * (row[0] + a * r0x), t * (row[1] + a * r0y));
                 let fx = (px - grid.x0) * inv_cell;
                 let fy = (py - grid.y0) * inv_cell;
-                if !(fx >= 0.0 && fy >= 0.0 && (fx as usize) < grid.nx && (fy as usize) < grid.ny) {
-                    // Only rounding can put a point outside; drop it to keep the invariant.
-                    range[i] = f32::INFINITY;
-                    continue;
-                }
-                cell[i] = (fy as usize * grid.nx + fx as usize) as u32;
-                if px > MIN_FORWARD_M && (py / px).abs() <= MAX_LATERAL_SLOPE {
-                    let a = ((py / px - polar_grid.t0) * inv_dt) as usize;
-                    let r = (range[i] * inv_dr) as usize;
-                    if a < polar_grid.na && r < polar_grid.nr {
-                        polar[i] = ((a as u32) << POLAR_RANGE_BITS) | r as u32;
-                    }
-                }
+                // Only rounding can put a point outside; such a pixel has no point.
+                let valid = t.is_finite()
+                    & (px * px + py * py <= max_r2)
+                    & (fx >= 0.0)
+                    & (fy >= 0.0)
+                    & (fx < nx)
+                    & (fy < ny);
+                // Clamped first (`max` also maps NaN to 0), so the conversions are in range.
+                let (cx, cy) = (fx.min(nx - 1.0).max(0.0), fy.min(ny - 1.0).max(0.0));
+                // SAFETY: `cx`, `cy` and the index are finite, non-negative and below 2²⁴.
+                let index: u32 = unsafe {
+                    let (ix, iy): (i32, i32) = (cx.to_int_unchecked(), cy.to_int_unchecked());
+                    (iy as f32 * nx + ix as f32).to_int_unchecked::<i32>() as u32
+                };
+                *out = if valid { index } else { NO_CELL };
             }
+            cell.extend_from_slice(&row_cells);
         }
+        // `depth` has `h · w` entries by construction, so the fallback is never taken.
+        let depth_field = Array2::from_shape_vec((h, w), depth)
+            .unwrap_or_else(|_| Array2::from_elem((h, w), f32::INFINITY));
         Geometry {
             depth_field: Arc::new(depth_field),
             cell,
-            range,
-            polar,
             grid,
             polar_grid,
+            by_azimuth: OnceLock::new(),
+            rays,
+            width: w,
         }
     }
 
@@ -269,6 +305,110 @@ impl Geometry {
         let ray = cam.ray_ground(x as f32, y as f32);
         let t = *self.depth().get(i)?;
         Some([t * ray[0], t * ray[1]])
+    }
+
+    /// The pixels grouped by azimuth bin, computed on first use.
+    pub fn by_azimuth(&self) -> &AzimuthIndex {
+        self.by_azimuth.get_or_init(|| self.compute_azimuth_index())
+    }
+
+    /// Pixel `p`'s azimuth bin and horizontal range, when its ground point has both; the
+    /// same arithmetic as [`Geometry::polar_row`], so it agrees with the index.
+    pub fn polar(&self, p: usize) -> Option<(usize, f32)> {
+        let (y, x) = (p / self.width, p % self.width);
+        let (mut bin, mut range) = ([NO_CELL], [f32::INFINITY]);
+        let span = p..p + 1;
+        self.polar_row(
+            y,
+            x,
+            &self.cell[span.clone()],
+            &self.depth()[span],
+            &mut bin,
+            &mut range,
+        );
+        (bin[0] != NO_CELL).then(|| (bin[0] as usize, range[0]))
+    }
+
+    /// Azimuth bins (`NO_CELL` without one) and horizontal ranges of the pixels of row `y`
+    /// from column `x0` on, given their cells and depths. Branch-free over zipped slices, so
+    /// it vectorises. A point has an azimuth when it lies far enough forward of the
+    /// camera's foot and not too far to the side (as in `Geometry::compute`'s extents).
+    #[inline]
+    fn polar_row(
+        &self,
+        y: usize,
+        x0: usize,
+        cells: &[u32],
+        depths: &[f32],
+        bins: &mut [u32],
+        ranges: &mut [f32],
+    ) {
+        let row = self.rays.row(y);
+        let [r0x, r0y, _] = self.rays.cols[0];
+        let polar = self.polar_grid;
+        let na = polar.na as f32;
+        let columns = self.rays.a[x0..]
+            .iter()
+            .zip(cells)
+            .zip(depths)
+            .zip(bins.iter_mut().zip(ranges));
+        for (((&a, &c), &t), (bin, range)) in columns {
+            let (rx, ry) = (row[0] + a * r0x, row[1] + a * r0y);
+            let slope = ry / rx;
+            let key = polar.key(slope);
+            let (px, py) = (t * rx, t * ry);
+            let r = (px * px + py * py).sqrt();
+            let ok = (c != NO_CELL)
+                & (px > MIN_FORWARD_M)
+                & (slope.abs() <= MAX_LATERAL_SLOPE)
+                & (key >= 0.0)
+                & (key < na)
+                & (r / polar.dr < polar.nr as f32);
+            *bin = if ok { key as i32 as u32 } else { NO_CELL };
+            *range = if ok { r } else { f32::INFINITY };
+        }
+    }
+
+    fn compute_azimuth_index(&self) -> AzimuthIndex {
+        let w = self.width;
+        let h = self.cell.len() / w.max(1);
+        let depth = self.depth();
+        let (mut bins, mut ranges) = (vec![NO_CELL; w], vec![f32::INFINITY; w]);
+        let row_polar = |y: usize, bins: &mut [u32], ranges: &mut [f32]| {
+            let span = y * w..(y + 1) * w;
+            self.polar_row(y, 0, &self.cell[span.clone()], &depth[span], bins, ranges);
+        };
+        // Counting sort, one row at a time so the bins never need an image-sized buffer:
+        // count, prefix sums, then place (recomputing a row is cheaper than storing it).
+        let mut start = vec![0u32; self.polar_grid.na + 1];
+        for y in 0..h {
+            row_polar(y, &mut bins, &mut ranges);
+            for &a in bins.iter().filter(|&&a| a != NO_CELL) {
+                start[a as usize + 1] += 1;
+            }
+        }
+        for a in 1..start.len() {
+            start[a] += start[a - 1];
+        }
+        let total = start.last().copied().unwrap_or(0) as usize;
+        let mut next = start.clone();
+        let (mut pixel, mut range) = (vec![0u32; total], vec![0f32; total]);
+        for y in 0..h {
+            row_polar(y, &mut bins, &mut ranges);
+            for (x, (&a, &r)) in bins.iter().zip(&ranges).enumerate() {
+                if a != NO_CELL {
+                    let k = &mut next[a as usize];
+                    pixel[*k as usize] = (y * w + x) as u32;
+                    range[*k as usize] = r;
+                    *k += 1;
+                }
+            }
+        }
+        AzimuthIndex {
+            start,
+            pixel,
+            range,
+        }
     }
 
     /// The optical depth of every pixel, row-major.

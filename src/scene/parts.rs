@@ -237,7 +237,7 @@ impl SceneParts {
     }
 }
 
-/// The largest accepted range limit; keeps polar range bins within their 16 bits.
+/// The largest accepted range limit; keeps the frontal-distance range columns short.
 const MAX_RANGE_LIMIT_M: f32 = 1000.0;
 
 fn check_name(path: &Path, name: &str) -> Result<(), SceneError> {
