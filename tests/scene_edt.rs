@@ -1,7 +1,7 @@
 //! The Felzenszwalb–Huttenlocher distance transform against brute force.
 
 use proptest::prelude::*;
-use synapse::scene::{squared_brute_force, Edt};
+use synapse::scene::{squared_brute_force, Edt, RowCells};
 
 proptest! {
     #[test]
@@ -17,7 +17,14 @@ proptest! {
         let mut out = Vec::new();
         Edt::new().squared(&sites, rows, cols, &mut out);
         let expected = squared_brute_force(&sites, rows, cols);
-        prop_assert_eq!(out, expected);
+        prop_assert_eq!(&out, &expected);
+        // Evaluated at a third of the cells only (picked from the seed): exact there.
+        let wanted: Vec<bool> = (0..rows * cols).map(|i| (i as u64 ^ seed).is_multiple_of(3)).collect();
+        let mut sparse = Vec::new();
+        Edt::new().squared_at(&sites, rows, cols, &RowCells::from_mask(&wanted, rows, cols), &mut sparse);
+        for i in (0..rows * cols).filter(|&i| wanted[i]) {
+            prop_assert_eq!(sparse[i], expected[i], "cell {}", i);
+        }
     }
 }
 

@@ -9,9 +9,10 @@
 #[derive(Default)]
 pub struct Edt {
     f: Vec<f32>,
-    d: Vec<f32>,
     v: Vec<usize>,
     z: Vec<f32>,
+    /// The envelope segment of the last query.
+    k: usize,
 }
 
 impl Edt {
@@ -21,22 +22,68 @@ impl Edt {
 
     /// Squared distances in cells² to the nearest `true` cell, written to `out`.
     pub fn squared(&mut self, sites: &[bool], rows: usize, cols: usize, out: &mut Vec<f32>) {
+        if !self.columns(sites, rows, cols, out) {
+            return;
+        }
+        for r in 0..rows {
+            let row = &mut out[r * cols..(r + 1) * cols];
+            self.f[..cols].copy_from_slice(row);
+            if self.envelope(cols) {
+                for (q, d) in row.iter_mut().enumerate() {
+                    *d = self.at(q);
+                }
+            }
+        }
+    }
+
+    /// Like [`Edt::squared`], but exact only at the `wanted` cells: the other cells of
+    /// `out` hold intermediate values. Distance fields read only the cells some pixel
+    /// lands in, a tenth of a typical grid, and skip evaluating the rest.
+    pub fn squared_at(
+        &mut self,
+        sites: &[bool],
+        rows: usize,
+        cols: usize,
+        wanted: &RowCells,
+        out: &mut Vec<f32>,
+    ) {
+        if !self.columns(sites, rows, cols, out) {
+            return;
+        }
+        for r in 0..rows.min(wanted.rows()) {
+            let queries = wanted.row(r);
+            if queries.is_empty() {
+                continue;
+            }
+            let row = &mut out[r * cols..(r + 1) * cols];
+            self.f[..cols].copy_from_slice(row);
+            if self.envelope(cols) {
+                for &q in queries {
+                    row[q as usize] = self.at(q as usize);
+                }
+            }
+        }
+    }
+
+    /// Sizes the buffers and runs pass 1, leaving squared column distances in `out`;
+    /// `false` when the grid is empty (and `out` is then all infinite).
+    fn columns(&mut self, sites: &[bool], rows: usize, cols: usize, out: &mut Vec<f32>) -> bool {
         out.clear();
         out.resize(rows * cols, f32::INFINITY);
         if rows == 0 || cols == 0 {
-            return;
+            return false;
         }
         let n = rows.max(cols);
         self.f.resize(n, 0.0);
-        self.d.resize(n, 0.0);
         self.v.resize(n, 0);
         self.z.resize(n + 1, 0.0);
+        self.k = 0;
 
         // Pass 1 along columns. For binary sites the 1-D transform is the distance to the
         // nearest site in the column: a downward and an upward running count, done a row
         // at a time for all columns so that memory is read in order (and vectorised);
         // `INFINITY + 1` stays infinite for columns without sites.
-        let run = &mut self.d[..cols];
+        let run = &mut self.f[..cols];
         run.fill(f32::INFINITY);
         for r in 0..rows {
             let (line, row) = (
@@ -60,21 +107,13 @@ impl Edt {
                 *o = nearest * nearest;
             }
         }
-        // Pass 2 along rows.
-        for r in 0..rows {
-            let row = &mut out[r * cols..(r + 1) * cols];
-            if row.iter().all(|x| x.is_infinite()) {
-                continue;
-            }
-            self.f[..cols].copy_from_slice(row);
-            self.line(cols);
-            row.copy_from_slice(&self.d[..cols]);
-        }
+        true
     }
 
-    /// 1-D transform of `self.f[..n]` into `self.d[..n]`; infinite samples carry no parabola.
-    fn line(&mut self, n: usize) {
-        let (f, d, v, z) = (&self.f, &mut self.d, &mut self.v, &mut self.z);
+    /// Pass 2 on one line: the lower envelope of the parabolas of `self.f[..n]` (infinite
+    /// samples carry none); `false` when there is none, and the line stays infinite.
+    fn envelope(&mut self, n: usize) -> bool {
+        let (f, v, z) = (&self.f, &mut self.v, &mut self.z);
         let mut k: usize = 0;
         let mut started = false;
         for q in 0..n {
@@ -104,19 +143,53 @@ impl Edt {
                 break;
             }
         }
-        if !started {
-            d[..n].fill(f32::INFINITY);
-            return;
+        self.k = 0;
+        started
+    }
+
+    /// The envelope at `q`; queries must come in increasing order after each envelope.
+    #[inline]
+    fn at(&mut self, q: usize) -> f32 {
+        while self.z[self.k + 1] < q as f32 {
+            self.k += 1;
         }
-        k = 0;
-        for (q, dq) in d.iter_mut().enumerate().take(n) {
-            while z[k + 1] < q as f32 {
-                k += 1;
-            }
-            let p = v[k];
-            let dx = q as f32 - p as f32;
-            *dq = dx * dx + f[p];
+        let p = self.v[self.k];
+        let dx = q as f32 - p as f32;
+        dx * dx + self.f[p]
+    }
+}
+
+/// Some cells of a grid, by row: row `r`'s columns, in increasing order.
+#[derive(Debug, Clone, Default)]
+pub struct RowCells {
+    start: Vec<u32>,
+    cols: Vec<u32>,
+}
+
+impl RowCells {
+    /// The `true` cells of a row-major `rows × cols` mask.
+    pub fn from_mask(mask: &[bool], rows: usize, cols: usize) -> RowCells {
+        let mut out = RowCells {
+            start: Vec::with_capacity(rows + 1),
+            cols: Vec::new(),
+        };
+        out.start.push(0);
+        for r in 0..rows {
+            let line = &mask[r * cols..(r + 1) * cols];
+            out.cols
+                .extend((0..cols as u32).filter(|&c| line[c as usize]));
+            out.start.push(out.cols.len() as u32);
         }
+        out
+    }
+
+    pub fn rows(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    /// Row `r`'s columns.
+    pub fn row(&self, r: usize) -> &[u32] {
+        &self.cols[self.start[r] as usize..self.start[r + 1] as usize]
     }
 }
 

@@ -192,7 +192,7 @@ fn distance_to(scene: &Scene, class: &str) -> Vec<f32> {
         return out;
     }
     let mut d = Vec::new();
-    Edt::new().squared(&site_cells, grid.ny, grid.nx, &mut d);
+    Edt::new().squared_at(&site_cells, grid.ny, grid.nx, g.used_cells(), &mut d);
     // Metres once per cell, on the (smaller) grid rather than per pixel.
     for v in &mut d {
         *v = v.sqrt() * grid.cell;
@@ -554,7 +554,11 @@ mod tests {
                 }
             }
             for (p, &s) in seen.iter().enumerate() {
-                assert_eq!(s, g.polar(p).is_some(), "pixel {p} indexed iff it has a bin");
+                assert_eq!(
+                    s,
+                    g.polar(p).is_some(),
+                    "pixel {p} indexed iff it has a bin"
+                );
             }
             assert!(seen.iter().filter(|&&s| s).count() > scene.len() / 3);
         }
@@ -597,7 +601,10 @@ mod tests {
                     assert_eq!(field[p], expected, "{class}, pixel {p}");
                 }
                 let finite = field.iter().filter(|v| v.is_finite()).count();
-                assert!(pixels.is_empty() || finite > pixels.len(), "{class}: {finite}");
+                assert!(
+                    pixels.is_empty() || finite > pixels.len(),
+                    "{class}: {finite}"
+                );
             }
         }
     }

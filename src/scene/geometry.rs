@@ -17,6 +17,7 @@ use std::sync::{Arc, OnceLock};
 
 use ndarray::Array2;
 
+use super::edt::RowCells;
 use super::{Camera, Scene};
 
 /// Marks a pixel without a grid cell.
@@ -92,7 +93,8 @@ impl PolarGrid {
     /// The range bin of a horizontal range; every indexed pixel's is inside the grid.
     #[inline]
     pub fn range_bin(&self, range: f32) -> usize {
-        ((range / self.dr) as usize).min(self.nr.saturating_sub(1))
+        // A multiplication (the reciprocal is hoisted out of callers' loops).
+        ((range * (1.0 / self.dr)) as usize).min(self.nr.saturating_sub(1))
     }
 }
 
@@ -106,6 +108,8 @@ pub(crate) struct Geometry {
     pub polar_grid: PolarGrid,
     /// Built on the first frontal distance, shared by all of them.
     by_azimuth: OnceLock<AzimuthIndex>,
+    /// The grid cells some pixel lands in; built on the first distance field.
+    used_cells: OnceLock<RowCells>,
     rays: Rays,
     width: usize,
 }
@@ -291,6 +295,7 @@ impl Geometry {
             grid,
             polar_grid,
             by_azimuth: OnceLock::new(),
+            used_cells: OnceLock::new(),
             rays,
             width: w,
         }
@@ -307,6 +312,18 @@ impl Geometry {
         Some([t * ray[0], t * ray[1]])
     }
 
+    /// The grid cells some pixel lands in (the only ones distance fields read), by grid
+    /// row; computed on first use.
+    pub fn used_cells(&self) -> &RowCells {
+        self.used_cells.get_or_init(|| {
+            let mut used = vec![false; self.grid.len()];
+            for &c in self.cell.iter().filter(|&&c| c != NO_CELL) {
+                used[c as usize] = true;
+            }
+            RowCells::from_mask(&used, self.grid.ny, self.grid.nx)
+        })
+    }
+
     /// The pixels grouped by azimuth bin, computed on first use.
     pub fn by_azimuth(&self) -> &AzimuthIndex {
         self.by_azimuth.get_or_init(|| self.compute_azimuth_index())
@@ -318,7 +335,7 @@ impl Geometry {
         let (y, x) = (p / self.width, p % self.width);
         let (mut bin, mut range) = ([NO_CELL], [f32::INFINITY]);
         let span = p..p + 1;
-        self.polar_row(
+        self.polar_row::<true>(
             y,
             x,
             &self.cell[span.clone()],
@@ -333,8 +350,11 @@ impl Geometry {
     /// from column `x0` on, given their cells and depths. Branch-free over zipped slices, so
     /// it vectorises. A point has an azimuth when it lies far enough forward of the
     /// camera's foot and not too far to the side (as in `Geometry::compute`'s extents).
+    /// `RANGES = false` leaves `ranges` alone (counting needs only the bins), with the bins
+    /// computed exactly as with `true`. A valid cell lies within the range limit, so its
+    /// range bin is always inside the grid.
     #[inline]
-    fn polar_row(
+    fn polar_row<const RANGES: bool>(
         &self,
         y: usize,
         x0: usize,
@@ -357,15 +377,20 @@ impl Geometry {
             let slope = ry / rx;
             let key = polar.key(slope);
             let (px, py) = (t * rx, t * ry);
-            let r = (px * px + py * py).sqrt();
             let ok = (c != NO_CELL)
                 & (px > MIN_FORWARD_M)
                 & (slope.abs() <= MAX_LATERAL_SLOPE)
                 & (key >= 0.0)
-                & (key < na)
-                & (r / polar.dr < polar.nr as f32);
-            *bin = if ok { key as i32 as u32 } else { NO_CELL };
-            *range = if ok { r } else { f32::INFINITY };
+                & (key < na);
+            // Clamped first (`max` also maps NaN to 0), so the conversion needs no
+            // saturation and the loop vectorises.
+            // SAFETY: the clamped key is finite and within `0..na`.
+            let index: i32 = unsafe { key.min(na - 1.0).max(0.0).to_int_unchecked() };
+            *bin = if ok { index as u32 } else { NO_CELL };
+            if RANGES {
+                let r = (px * px + py * py).sqrt();
+                *range = if ok { r } else { f32::INFINITY };
+            }
         }
     }
 
@@ -374,15 +399,20 @@ impl Geometry {
         let h = self.cell.len() / w.max(1);
         let depth = self.depth();
         let (mut bins, mut ranges) = (vec![NO_CELL; w], vec![f32::INFINITY; w]);
-        let row_polar = |y: usize, bins: &mut [u32], ranges: &mut [f32]| {
+        let row_polar = |y: usize, bins: &mut [u32], ranges: &mut [f32], with_ranges: bool| {
             let span = y * w..(y + 1) * w;
-            self.polar_row(y, 0, &self.cell[span.clone()], &depth[span], bins, ranges);
+            let (cells, depths) = (&self.cell[span.clone()], &depth[span]);
+            if with_ranges {
+                self.polar_row::<true>(y, 0, cells, depths, bins, ranges);
+            } else {
+                self.polar_row::<false>(y, 0, cells, depths, bins, ranges);
+            }
         };
         // Counting sort, one row at a time so the bins never need an image-sized buffer:
         // count, prefix sums, then place (recomputing a row is cheaper than storing it).
         let mut start = vec![0u32; self.polar_grid.na + 1];
         for y in 0..h {
-            row_polar(y, &mut bins, &mut ranges);
+            row_polar(y, &mut bins, &mut ranges, false);
             for &a in bins.iter().filter(|&&a| a != NO_CELL) {
                 start[a as usize + 1] += 1;
             }
@@ -394,7 +424,7 @@ impl Geometry {
         let mut next = start.clone();
         let (mut pixel, mut range) = (vec![0u32; total], vec![0f32; total]);
         for y in 0..h {
-            row_polar(y, &mut bins, &mut ranges);
+            row_polar(y, &mut bins, &mut ranges, true);
             for (x, (&a, &r)) in bins.iter().zip(&ranges).enumerate() {
                 if a != NO_CELL {
                     let k = &mut next[a as usize];

@@ -32,7 +32,7 @@ use ndarray::Array2;
 
 pub use camera::{Camera, Intrinsics, Pose};
 pub use classes::ClassSet;
-pub use edt::{squared_brute_force, Edt};
+pub use edt::{squared_brute_force, Edt, RowCells};
 pub use error::{ClassKind, SceneError, IN_MEMORY};
 pub use features::{FeatureKey, IN_THE_WAY_OFFSET_M, PARKING_BAY_MAX_WIDTH_M};
 pub use geometry::{
