@@ -35,7 +35,8 @@ pub struct RuntimeConfig {
     pub threads: Option<usize>,
 }
 
-/// The camera written into the scene. Every value is optional; see [`super::CameraDefaults`].
+/// The camera written into the scene. Every value is optional; `camera::resolve` fills in
+/// the missing ones (defaults in `perceive/camera.rs`).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraConfig {

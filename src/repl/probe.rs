@@ -3,10 +3,10 @@
 //!
 //! The checker and the IR work on whole programs, so an expression is checked as the body
 //! of a concept in a small module that imports the session's program (served from memory
-//! by [`SessionResolver`]): it sees every concept, class and hole the program has, and
+//! by `SessionResolver`): it sees every concept, class and hole the program has, and
 //! its diagnostics point into the typed text, not into the program. To evaluate it, that
 //! module also gets a one-rule preference whose condition holds the expression; lowering
-//! it gives the expression's IR node, which [`pixel::node_values`] evaluates.
+//! it gives the expression's IR node, which [`super::pixel::node_values`] evaluates.
 
 use std::path::{Path, PathBuf};
 

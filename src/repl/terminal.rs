@@ -1,7 +1,7 @@
 //! The terminal front end of the REPL: a rustyline editor around a [`Session`].
 //!
 //! It adds only what needs a terminal: persistent history, multi-line input (rustyline's
-//! `Validator` asks [`input::is_complete`]), completion of commands, names, classes and
+//! `Validator` asks [`super::input::is_complete`]), completion of commands, names, classes and
 //! holes, highlighting, and Ctrl-C. In the editor Ctrl-C abandons the entry being typed;
 //! while a command runs it sets the flag the session polls, so a long `learn` stops and
 //! keeps the previous program. Ctrl-D is `:quit`.

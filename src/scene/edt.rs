@@ -66,10 +66,9 @@ impl Edt {
     }
 
     /// Sizes the buffers and runs pass 1, leaving squared column distances in `out`;
-    /// `false` when the grid is empty (and `out` is then all infinite).
+    /// `false` when the grid is empty (and so is `out`).
     fn columns(&mut self, sites: &[bool], rows: usize, cols: usize, out: &mut Vec<f32>) -> bool {
         out.clear();
-        out.resize(rows * cols, f32::INFINITY);
         if rows == 0 || cols == 0 {
             return false;
         }
@@ -85,15 +84,12 @@ impl Edt {
         // `INFINITY + 1` stays infinite for columns without sites.
         let run = &mut self.f[..cols];
         run.fill(f32::INFINITY);
-        for r in 0..rows {
-            let (line, row) = (
-                &sites[r * cols..(r + 1) * cols],
-                &mut out[r * cols..(r + 1) * cols],
-            );
-            for ((g, &site), o) in run.iter_mut().zip(line).zip(row) {
+        out.reserve(rows * cols);
+        for line in sites.chunks_exact(cols).take(rows) {
+            for (g, &site) in run.iter_mut().zip(line) {
                 *g = if site { 0.0 } else { *g + 1.0 };
-                *o = *g;
             }
+            out.extend_from_slice(run);
         }
         run.fill(f32::INFINITY);
         for r in (0..rows).rev() {

@@ -222,10 +222,7 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
     let mut slot_of = vec![u32::MAX; polar.na];
     let mut occupied = Vec::new();
     let mut columns: Vec<f32> = Vec::new();
-    for p in contact_pixels(scene, mask, pixels) {
-        let Some((a, range)) = g.polar(p as usize) else {
-            continue;
-        };
+    g.polar_each(&contact_pixels(scene, mask, pixels), |_, a, range| {
         if slot_of[a] == u32::MAX {
             slot_of[a] = occupied.len() as u32;
             occupied.push(a);
@@ -233,7 +230,7 @@ fn frontal_distance(scene: &Scene, class: &str) -> Vec<f32> {
         }
         let v = &mut columns[slot_of[a] as usize * nr + polar.range_bin(range)];
         *v = v.min(range);
-    }
+    });
     for column in columns.chunks_exact_mut(nr) {
         let mut best = f32::INFINITY;
         for v in column.iter_mut().rev() {
@@ -311,6 +308,10 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
         let b = (y as f32 - k.cy) / k.fy;
         let span = y * w..(y + 1) * w;
         let (cells, depths) = (&g.cell[span.clone()], &depth[span.clone()]);
+        if cells.iter().all(|&c| c == NO_CELL) {
+            // Sky: no ground point in the row, so nothing is in the way (already 0).
+            continue;
+        }
         for (&[ox, oy, oz], index) in offsets.iter().zip(neighbours.iter_mut()) {
             let columns = a.iter().zip(cells).zip(depths).zip(index.iter_mut());
             for (((&ax, &cell), &t), index) in columns {
@@ -324,11 +325,15 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
                 // Clamped first (`max` also maps NaN to 0), so the conversions need no
                 // saturation and the loop vectorises.
                 let (ui, vi) = (u.max(0.0).min(wf - 1.0), v.max(0.0).min(hf - 1.0));
-                // SAFETY: `ui` and `vi` are finite and within `0..w` and `0..h`.
-                let (ui, vi): (u32, u32) =
-                    unsafe { (ui.to_int_unchecked(), vi.to_int_unchecked()) };
-                let at = vi.wrapping_mul(w as u32).wrapping_add(ui);
-                *index = if inside { at } else { n as u32 };
+                // The index is formed in `f64` (exact) because SSE2 has no 32-bit integer
+                // multiply; signed conversions are single instructions there.
+                // SAFETY: `ui` and `vi` are finite and within `0..w` and `0..h`, so the
+                // index is below `n ≤ MAX_PIXELS < 2³¹`.
+                let at: i32 = unsafe {
+                    let (ui, vi): (i32, i32) = (ui.to_int_unchecked(), vi.to_int_unchecked());
+                    (vi as f64 * w as f64 + ui as f64).to_int_unchecked()
+                };
+                *index = if inside { at as u32 } else { n as u32 };
             }
         }
         let [n0, n1, n2, n3] = &neighbours;
@@ -561,6 +566,15 @@ mod tests {
                 );
             }
             assert!(seen.iter().filter(|&&s| s).count() > scene.len() / 3);
+            // Visiting runs of pixels gives each pixel's own polar bin.
+            let some: Vec<u32> = (0..scene.len() as u32).filter(|p| p % 7 < 4).collect();
+            let mut visited = Vec::new();
+            g.polar_each(&some, |p, a, range| visited.push((p, a, range)));
+            let expected: Vec<(u32, usize, f32)> = some
+                .iter()
+                .filter_map(|&p| g.polar(p as usize).map(|(a, r)| (p, a, r)))
+                .collect();
+            assert_eq!(visited, expected);
         }
     }
 

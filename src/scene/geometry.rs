@@ -1,8 +1,10 @@
 //! Back-projection of every pixel to the ground frame, and the grids fields are built on.
 //!
-//! Takes a scene; produces per pixel its ground-frame point `(X, Y, Z)` and optical depth,
-//! its cell in a Cartesian [`GroundGrid`] (for distance transforms) and in a
-//! [`PolarGrid`] around the camera (for frontal distances).
+//! Takes a scene; produces per pixel its optical depth and its cell in a Cartesian
+//! [`GroundGrid`] (for distance transforms); ground points are recomputed from depth and
+//! ray where needed rather than stored. On first use it also groups the pixels by their
+//! bin in a [`PolarGrid`] around the camera (for frontal distances) and lists the grid
+//! cells some pixel lands in (the only cells distance fields read).
 //!
 //! - With a depth map, a pixel's point is `depth × ray`, rotated into the ground frame;
 //!   pixels without a measurement have no point.
@@ -11,7 +13,11 @@
 //!   predicates about the location are false there).
 //! - Points farther than the scene's range limit from the camera have no point either.
 //!
-//! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL` iff `range[i]` is finite.
+//! Invariant: a pixel has a ground point iff `cell[i] != NO_CELL`.
+//!
+//! The per-pixel loops are branch-free over zipped row slices so that they vectorise on
+//! baseline x86-64 (SSE2): selects instead of `continue`, conversions of clamped values
+//! instead of saturating casts, and no 32-bit integer multiplies.
 
 use std::sync::{Arc, OnceLock};
 
@@ -329,6 +335,7 @@ impl Geometry {
         self.by_azimuth.get_or_init(|| self.compute_azimuth_index())
     }
 
+    #[cfg(test)]
     /// Pixel `p`'s azimuth bin and horizontal range, when its ground point has both; the
     /// same arithmetic as [`Geometry::polar_row`], so it agrees with the index.
     pub fn polar(&self, p: usize) -> Option<(usize, f32)> {
@@ -344,6 +351,42 @@ impl Geometry {
             &mut range,
         );
         (bin[0] != NO_CELL).then(|| (bin[0] as usize, range[0]))
+    }
+
+    /// Calls `visit(pixel, bin, range)` for each of `pixels` (increasing indices) that
+    /// has a polar bin; the same values as [`Geometry::polar`]. Consecutive pixels of a row
+    /// (an object mask's horizontal runs) go through the vectorised row loop together.
+    pub fn polar_each(&self, pixels: &[u32], mut visit: impl FnMut(u32, usize, f32)) {
+        let w = self.width;
+        let (mut bins, mut ranges) = (Vec::new(), Vec::new());
+        let mut rest = pixels;
+        while let Some(&first) = rest.first() {
+            let (y, x0) = (first as usize / w, first as usize % w);
+            // The run: consecutive indices, up to the end of the row.
+            let run = rest
+                .iter()
+                .enumerate()
+                .take(w - x0)
+                .take_while(|&(k, &p)| p as usize == first as usize + k)
+                .count();
+            let span = first as usize..first as usize + run;
+            bins.resize(run, NO_CELL);
+            ranges.resize(run, f32::INFINITY);
+            self.polar_row::<true>(
+                y,
+                x0,
+                &self.cell[span.clone()],
+                &self.depth()[span],
+                &mut bins,
+                &mut ranges,
+            );
+            for (k, (&a, &range)) in bins.iter().zip(&ranges).enumerate() {
+                if a != NO_CELL {
+                    visit(first + k as u32, a as usize, range);
+                }
+            }
+            rest = &rest[run..];
+        }
     }
 
     /// Azimuth bins (`NO_CELL` without one) and horizontal ranges of the pixels of row `y`
@@ -402,7 +445,10 @@ impl Geometry {
         let row_polar = |y: usize, bins: &mut [u32], ranges: &mut [f32], with_ranges: bool| {
             let span = y * w..(y + 1) * w;
             let (cells, depths) = (&self.cell[span.clone()], &depth[span]);
-            if with_ranges {
+            if cells.iter().all(|&c| c == NO_CELL) {
+                // Sky: no pixel of the row has a bin.
+                bins.fill(NO_CELL);
+            } else if with_ranges {
                 self.polar_row::<true>(y, 0, cells, depths, bins, ranges);
             } else {
                 self.polar_row::<false>(y, 0, cells, depths, bins, ranges);

@@ -69,7 +69,7 @@ impl SceneParts {
         if w == 0 || h == 0 {
             return Err(SceneError::invalid(mem, "the image has no pixels"));
         }
-        let n = w as usize * h as usize;
+        let n = check_pixel_count(w, h)?;
         let size_err = |what: &str, len: usize| {
             SceneError::invalid(
                 mem,
@@ -237,6 +237,25 @@ impl SceneParts {
     }
 }
 
+/// The most pixels a scene may have. Pixel indices are `u32` throughout, and the feature
+/// fields' vectorised loops form them in `i32`; far beyond any camera frame.
+pub const MAX_PIXELS: usize = 1 << 28;
+
+/// The image's pixel count, when a scene may have that many.
+fn check_pixel_count(w: u32, h: u32) -> Result<usize, SceneError> {
+    match (w as usize).checked_mul(h as usize) {
+        Some(n) if n <= MAX_PIXELS => Ok(n),
+        _ => Err(SceneError::invalid(
+            Path::new(IN_MEMORY),
+            format!(
+                "the {w}×{h} image has {} pixels; scenes of more than {MAX_PIXELS} \
+                 (256 megapixels) are not supported",
+                w as u64 * h as u64
+            ),
+        )),
+    }
+}
+
 /// The largest accepted range limit; keeps the frontal-distance range columns short.
 const MAX_RANGE_LIMIT_M: f32 = 1000.0;
 
@@ -294,4 +313,18 @@ fn check_camera(k: &Intrinsics, pose: &Pose) -> Result<(), SceneError> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenes_are_limited_to_2_to_the_28_pixels() {
+        assert_eq!(check_pixel_count(1 << 14, 1 << 14).unwrap(), MAX_PIXELS);
+        let err = check_pixel_count((1 << 14) + 1, 1 << 14).unwrap_err();
+        assert!(err.to_string().contains("not supported"), "{err}");
+        // Far beyond: no overflow.
+        assert!(check_pixel_count(u32::MAX, u32::MAX).is_err());
+    }
 }
