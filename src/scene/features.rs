@@ -35,7 +35,7 @@ use ndarray::Array2;
 
 use super::edt::Edt;
 use super::geometry::NO_CELL;
-use super::{Scene, SceneError};
+use super::{Intrinsics, Scene, SceneError};
 
 /// The paper's neighbourhood for `is_in_the_way`: 1 m on each side.
 pub const IN_THE_WAY_OFFSET_M: f32 = 1.0;
@@ -299,52 +299,98 @@ fn in_the_way(scene: &Scene) -> Vec<f32> {
     let offsets = [[d, 0.0, 0.0], [-d, 0.0, 0.0], [0.0, d, 0.0], [0.0, -d, 0.0]]
         .map(|o| cam.rotate_to_camera(o));
     let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
-    let (wf, hf) = (w as f32, h as f32);
-    let mut out = vec![0.0; n];
+    let mut out = Vec::with_capacity(n);
     // Per row: each neighbour's pixel index (or the `false` entry) in a branch-free loop
     // over zipped slices that vectorises, then the lookups.
     let mut neighbours = [(); 4].map(|_| vec![n as u32; w]);
     for y in 0..h {
-        let b = (y as f32 - k.cy) / k.fy;
-        let span = y * w..(y + 1) * w;
-        let (cells, depths) = (&g.cell[span.clone()], &depth[span.clone()]);
-        if cells.iter().all(|&c| c == NO_CELL) {
-            // Sky: no ground point in the row, so nothing is in the way (already 0).
+        let row = Row {
+            a: &a,
+            b: (y as f32 - k.cy) / k.fy,
+            cells: &g.cell[y * w..(y + 1) * w],
+            depths: &depth[y * w..(y + 1) * w],
+            height: h,
+        };
+        if row.cells.iter().all(|&c| c == NO_CELL) {
+            // Sky: no ground point in the row, so nothing is in the way.
+            out.resize(out.len() + w, 0.0);
             continue;
         }
-        for (&[ox, oy, oz], index) in offsets.iter().zip(neighbours.iter_mut()) {
-            let columns = a.iter().zip(cells).zip(depths).zip(index.iter_mut());
-            for (((&ax, &cell), &t), index) in columns {
-                let z = t + oz;
-                let inv = 1.0 / z;
-                // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
-                let u = k.fx * (t * ax + ox) * inv + k.cx + 0.5;
-                let v = k.fy * (t * b + oy) * inv + k.cy + 0.5;
-                let inside =
-                    (cell != NO_CELL) & (z > 1e-4) & (u >= 0.0) & (v >= 0.0) & (u < wf) & (v < hf);
-                // Clamped first (`max` also maps NaN to 0), so the conversions need no
-                // saturation and the loop vectorises.
-                let (ui, vi) = (u.max(0.0).min(wf - 1.0), v.max(0.0).min(hf - 1.0));
-                // The index is formed in `f64` (exact) because SSE2 has no 32-bit integer
-                // multiply; signed conversions are single instructions there.
-                // SAFETY: `ui` and `vi` are finite and within `0..w` and `0..h`, so the
-                // index is below `n ≤ MAX_PIXELS < 2³¹`.
-                let at: i32 = unsafe {
-                    let (ui, vi): (i32, i32) = (ui.to_int_unchecked(), vi.to_int_unchecked());
-                    (vi as f64 * w as f64 + ui as f64).to_int_unchecked()
-                };
-                *index = if inside { at as u32 } else { n as u32 };
+        for (offset, index) in offsets.iter().zip(neighbours.iter_mut()) {
+            if n < 1 << 24 {
+                row.neighbours::<true>(k, *offset, index);
+            } else {
+                row.neighbours::<false>(k, *offset, index);
             }
         }
         let [n0, n1, n2, n3] = &neighbours;
-        let rows = out[span].iter_mut().zip(n0).zip(n1).zip(n2).zip(n3);
-        for ((((o, &i0), &i1), &i2), &i3) in rows {
-            let all_free =
-                free[i0 as usize] & free[i1 as usize] & free[i2 as usize] & free[i3 as usize];
-            *o = if all_free { 1.0 } else { 0.0 };
-        }
+        out.extend(
+            n0.iter()
+                .zip(n1)
+                .zip(n2)
+                .zip(n3)
+                .map(|(((&i0, &i1), &i2), &i3)| {
+                    let all_free = free[i0 as usize]
+                        & free[i1 as usize]
+                        & free[i2 as usize]
+                        & free[i3 as usize];
+                    if all_free {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }),
+        );
     }
     out
+}
+
+/// One image row for [`in_the_way`]: the columns' ray coordinates `a`, the row's `b`, the
+/// row's cells and depths, and the image's size.
+struct Row<'a> {
+    a: &'a [f32],
+    b: f32,
+    cells: &'a [u32],
+    depths: &'a [f32],
+    height: usize,
+}
+
+impl Row<'_> {
+    /// Each pixel's neighbour at camera-frame `offset`: its pixel index, or `w · h` (the
+    /// `false` entry) when it falls off the image or behind the camera, or the pixel has
+    /// no ground point. `SMALL`: the image has fewer than 2²⁴ pixels, so the index is
+    /// exact in `f32` (four lanes); otherwise it is formed in `f64`. Either way there is
+    /// no 32-bit integer multiply, which SSE2 lacks, so the loop vectorises.
+    #[inline(always)]
+    fn neighbours<const SMALL: bool>(&self, k: Intrinsics, offset: [f32; 3], index: &mut [u32]) {
+        let [ox, oy, oz] = offset;
+        let (w, h) = (self.a.len(), self.height);
+        let (wf, hf, none) = (w as f32, h as f32, (w * h) as u32);
+        let columns = self.a.iter().zip(self.cells).zip(self.depths).zip(index);
+        for (((&ax, &cell), &t), index) in columns {
+            let z = t + oz;
+            let inv = 1.0 / z;
+            // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
+            let u = k.fx * (t * ax + ox) * inv + k.cx + 0.5;
+            let v = k.fy * (t * self.b + oy) * inv + k.cy + 0.5;
+            let inside =
+                (cell != NO_CELL) & (z > 1e-4) & (u >= 0.0) & (v >= 0.0) & (u < wf) & (v < hf);
+            // Clamped first (`max` also maps NaN to 0), so the conversions need no
+            // saturation.
+            let (uc, vc) = (u.max(0.0).min(wf - 1.0), v.max(0.0).min(hf - 1.0));
+            // SAFETY: `uc` and `vc` are finite and within `0..w` and `0..h`, so the index
+            // is below `w · h ≤ MAX_PIXELS < 2³¹` (and below 2²⁴, exact in `f32`, if SMALL).
+            let at: i32 = unsafe {
+                let (ui, vi): (i32, i32) = (uc.to_int_unchecked(), vc.to_int_unchecked());
+                if SMALL {
+                    (vi as f32 * wf + ui as f32).to_int_unchecked()
+                } else {
+                    (vi as f64 * w as f64 + ui as f64).to_int_unchecked()
+                }
+            };
+            *index = if inside { at as u32 } else { none };
+        }
+    }
 }
 
 #[inline(never)] // keeps each field visible in profiles
