@@ -590,6 +590,35 @@ mod tests {
             .collect()
     }
 
+    /// The `f64` index form (images of 2²⁴ pixels or more) agrees with the `f32` one.
+    #[test]
+    fn in_the_way_neighbour_indices_agree_in_both_forms() {
+        for scene in scenes() {
+            let (w, h) = (scene.width as usize, scene.height as usize);
+            let g = scene.geometry();
+            let k = scene.camera.intrinsics;
+            let a: Vec<f32> = (0..w).map(|x| (x as f32 - k.cx) / k.fx).collect();
+            let (mut small, mut large) = (vec![0; w], vec![0; w]);
+            let mut inside = 0;
+            for y in 0..h {
+                let row = Row {
+                    a: &a,
+                    b: (y as f32 - k.cy) / k.fy,
+                    cells: &g.cell[y * w..(y + 1) * w],
+                    depths: &g.depth()[y * w..(y + 1) * w],
+                    height: h,
+                };
+                for offset in [[1.0, 0.0, 0.3], [-0.7, 0.2, -0.4]] {
+                    row.neighbours::<true>(k, offset, &mut small);
+                    row.neighbours::<false>(k, offset, &mut large);
+                    assert_eq!(small, large, "row {y}");
+                    inside += small.iter().filter(|&&i| (i as usize) < w * h).count();
+                }
+            }
+            assert!(inside > w * h / 4, "{inside} neighbours inside the image");
+        }
+    }
+
     #[test]
     fn the_azimuth_index_holds_every_binned_pixel_once_in_order() {
         for scene in scenes() {
