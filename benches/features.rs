@@ -61,28 +61,29 @@ fn prefix<M: 'static>() -> &'static str {
     }
 }
 
+/// Times computing `keys` on fresh copies of `scene` (cache empty, copying not timed).
+fn bench_all<M: Measurement + 'static>(
+    c: &mut Criterion<M>,
+    name: &str,
+    scene: &Scene,
+    keys: &[FeatureKey],
+) {
+    c.bench_function(&format!("{}{name}", prefix::<M>()), |b| {
+        b.iter_batched(
+            || scene.clone(),
+            |s| compute_all(s, keys),
+            BatchSize::LargeInput,
+        )
+    });
+}
+
 fn all_fields<M: Measurement + 'static>(c: &mut Criterion<M>) {
     let keys = all_keys();
     let base = scene(960, 540);
     set_freed_memory(FreedMemory::ReturnToKernel);
-    c.bench_function(
-        &format!("{}all_fields_960x540_fresh_pages", prefix::<M>()),
-        |b| {
-            b.iter_batched(
-                || base.clone(),
-                |s| compute_all(s, &keys),
-                BatchSize::LargeInput,
-            )
-        },
-    );
+    bench_all(c, "all_fields_960x540_fresh_pages", &base, &keys);
     set_freed_memory(FreedMemory::KeepForReuse);
-    c.bench_function(&format!("{}all_fields_960x540", prefix::<M>()), |b| {
-        b.iter_batched(
-            || base.clone(),
-            |s| compute_all(s, &keys),
-            BatchSize::LargeInput,
-        )
-    });
+    bench_all(c, "all_fields_960x540", &base, &keys);
     let mut flat = synapse::scenegen::generate_parts(&SceneSpec {
         with_depth: false,
         ..SceneSpec::new(960, 540, 7)
@@ -90,16 +91,7 @@ fn all_fields<M: Measurement + 'static>(c: &mut Criterion<M>) {
     .unwrap();
     flat.depth = None;
     let flat = flat.into_scene(None).unwrap();
-    c.bench_function(
-        &format!("{}all_fields_960x540_flat_ground", prefix::<M>()),
-        |b| {
-            b.iter_batched(
-                || flat.clone(),
-                |s| compute_all(s, &keys),
-                BatchSize::LargeInput,
-            )
-        },
-    );
+    bench_all(c, "all_fields_960x540_flat_ground", &flat, &keys);
 }
 
 fn per_feature<M: Measurement + 'static>(c: &mut Criterion<M>) {
