@@ -18,10 +18,13 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use synapse::solve::{solve, Backend, Cmp, Formula, HoleSpec, Limits, Merger, Problem};
 
+#[path = "../tests/support/contingency_ssr.rs"]
+mod contingency_ssr;
+use contingency_ssr::SLOPE;
+
 /// Thresholds of the labelling program: holes 0–8 are `distance > ?`, 9 is `slope < ?`,
 /// 10–11 are rule 2's `distance > ?`.
 const TRUTH: [f64; 12] = [2.0, 0.5, 5.0, 0.3, 0.5, 0.3, 1.0, 3.0, 3.0, 3.0, 1.0, 0.5];
-const SLOPE: usize = 9;
 
 struct SplitMix(u64);
 
@@ -244,70 +247,10 @@ fn z3_vs_exact(c: &mut Criterion) {
 /// The paper's 29 real demonstrations under its final sketch (as in `tests/solve_real.rs`),
 /// one soft constraint per demonstration; skipped when `../shared/data` is absent.
 fn real_29(c: &mut Criterion) {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/synapse-contingency/ssr");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("real_29: skipped, {} not found", dir.display());
+    let Some(dir) = contingency_ssr::data_dir() else {
         return;
     };
-    let mut files: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    files.retain(|p| p.extension().is_some_and(|e| e == "json"));
-    files.sort();
-    let feature = |f: &serde_json::Value, name: &str| {
-        let v = f[name].as_f64().unwrap_or(f64::NAN);
-        if v == 1111.0 {
-            f64::INFINITY
-        } else {
-            v
-        }
-    };
-    const RULE1: [&str; 9] = [
-        "distance_to_person",
-        "distance_to_pole",
-        "frontal_distance_entrance",
-        "distance_to_bush",
-        "distance_to_barricade",
-        "distance_to_tree",
-        "distance_to_board",
-        "frontal_distance_staircase",
-        "distance_to_car",
-    ];
-    let mut merger = Merger::new();
-    for (tag, path) in files.iter().enumerate() {
-        let text = std::fs::read_to_string(path).expect("readable demonstration");
-        let demo: serde_json::Value = serde_json::from_str(&text).expect("JSON demonstration");
-        let f = &demo["ldips_features"];
-        let terrain = f["terrain"].as_f64();
-        let mut rule1 = vec![
-            Formula::Const(terrain == Some(0.0)),
-            Formula::Const(f["in_the_way"].as_f64() == Some(0.0)),
-        ];
-        for (h, name) in RULE1.iter().enumerate() {
-            rule1.push(Formula::threshold(h, Cmp::Lt, feature(f, name)));
-        }
-        rule1.push(Formula::threshold(SLOPE, Cmp::Gt, feature(f, "slope")));
-        let rule2 = Formula::And(vec![
-            Formula::Const(terrain == Some(3.0)),
-            Formula::threshold(10, Cmp::Lt, feature(f, "frontal_distance_entrance")),
-            Formula::threshold(11, Cmp::Lt, feature(f, "distance_to_wall")),
-        ]);
-        let safe = Formula::Or(vec![Formula::And(rule1), rule2]);
-        let formula = if demo["label"] == "SAFE" {
-            safe
-        } else {
-            safe.not()
-        };
-        merger.add_owned(formula, 1, tag);
-    }
-    let mut holes: Vec<HoleSpec> = (0..12)
-        .map(|h| HoleSpec::bounded(format!("h{h}"), 0.0, f64::INFINITY))
-        .collect();
-    holes[SLOPE].hi = 90.0;
-    let p = Problem {
-        holes,
-        soft: merger.finish(),
-        hard: vec![],
-    };
+    let p = contingency_ssr::problem(&dir);
     let s = solve(&p, Backend::Exact, &limits()).expect("solves");
     eprintln!(
         "real_29: satisfied {}/{}, optimal {}, {:?}",

@@ -126,14 +126,7 @@ impl ExplanationParser for LlmParser {
         vocab: &Vocabulary,
         forced_label: Option<&str>,
     ) -> Result<Parse, NlError> {
-        if let Some(label) = forced_label {
-            if !vocab.labels.iter().any(|l| l == label) {
-                return Err(NlError::UnknownLabel {
-                    label: label.to_string(),
-                    labels: vocab.labels.clone(),
-                });
-            }
-        }
+        vocab.check_forced_label(forced_label)?;
         let mut messages = vec![
             json!({"role": "system", "content": system_prompt(vocab)}),
             json!({"role": "user", "content": user_prompt(sentence, forced_label)}),

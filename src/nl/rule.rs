@@ -29,14 +29,7 @@ impl ExplanationParser for RuleParser {
         vocab: &Vocabulary,
         forced_label: Option<&str>,
     ) -> Result<Parse, NlError> {
-        if let Some(label) = forced_label {
-            if !vocab.labels.iter().any(|l| l == label) {
-                return Err(NlError::UnknownLabel {
-                    label: label.to_string(),
-                    labels: vocab.labels.clone(),
-                });
-            }
-        }
+        vocab.check_forced_label(forced_label)?;
         let lexicon = Lexicon::new(vocab);
         let items = scan(&rewrite_measures(tokenize(sentence)), &lexicon);
         let mut parse = Parse::default();

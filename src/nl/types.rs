@@ -57,6 +57,21 @@ pub struct Vocabulary {
     pub labels: Vec<String>,
 }
 
+impl Vocabulary {
+    /// Checks a label the caller imposes on a parse: it must be one of the preference's.
+    pub fn check_forced_label(&self, forced: Option<&str>) -> Result<(), super::NlError> {
+        match forced {
+            Some(label) if !self.labels.iter().any(|l| l == label) => {
+                Err(super::NlError::UnknownLabel {
+                    label: label.to_string(),
+                    labels: self.labels.clone(),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// One argument of a literal: a class name from the domain, or an anonymous hole `?`.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum LitArg {
