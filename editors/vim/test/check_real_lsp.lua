@@ -4,28 +4,9 @@
 -- into the prelude as Neovim's own LSP client receives them.
 -- Writes failures and a `counts PASSED FAILED` line to $SYNAPSE_VIM_TEST_LOG.
 
-local lines, passed = {}, 0
-
-local function check(ok, what)
-  if ok then
-    passed = passed + 1
-  else
-    table.insert(lines, 'FAIL ' .. what)
-  end
-end
-
-local function finish()
-  local failed = #lines
-  table.insert(lines, string.format('counts %d %d', passed, failed))
-  vim.fn.writefile(lines, os.getenv('SYNAPSE_VIM_TEST_LOG'))
-  for _, client in pairs(vim.lsp.get_active_clients()) do
-    client.stop()
-  end
-  vim.wait(2000, function()
-    return #vim.lsp.get_active_clients() == 0
-  end, 20)
-  vim.cmd(failed > 0 and 'cquit 1' or 'qall!')
-end
+local here = vim.fn.fnamemodify(debug.getinfo(1, 'S').source:sub(2), ':p:h')
+local harness = dofile(here .. '/harness.lua')
+local check, finish = harness.check, harness.finish
 
 -- One request, answered by the single attached client.
 local function request(bufnr, method, params)
