@@ -1,11 +1,10 @@
 //! CLI tests of `synapse check` and `synapse fmt`: they run the real binary.
 
-use assert_cmd::Command;
 use std::path::Path;
 
-fn synapse() -> Command {
-    Command::cargo_bin("synapse").expect("the synapse binary is built")
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{exits, synapse};
 
 /// Every `.syn` file under `examples/`, at any depth.
 fn examples() -> Vec<String> {
@@ -40,17 +39,12 @@ fn every_example_and_the_stdlib_check_clean() {
             .iter()
             .any(|f| f.contains(required) && !f.contains("sketch")));
     }
-    let out = synapse()
-        .arg("check")
-        .args(&files)
-        .args(["stdlib/prelude.syn", "stdlib/parking.syn"])
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = exits(
+        synapse()
+            .arg("check")
+            .args(&files)
+            .args(["stdlib/prelude.syn", "stdlib/parking.syn"]),
+        0,
     );
     // Clean means no warnings either.
     assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
@@ -75,11 +69,10 @@ fn every_example_is_formatted() {
 
 #[test]
 fn broken_program_exits_1_with_located_coded_errors() {
-    let out = synapse()
-        .args(["check", "tests/cases/check/unknown_class.syn"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    let out = exits(
+        synapse().args(["check", "tests/cases/check/unknown_class.syn"]),
+        1,
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("error[E0202/unknown-class]"), "{stderr}");
     assert!(stderr.contains("unknown_class.syn:7:21"), "{stderr}");
@@ -88,11 +81,10 @@ fn broken_program_exits_1_with_located_coded_errors() {
 
 #[test]
 fn warnings_alone_exit_0() {
-    let out = synapse()
-        .args(["check", "tests/cases/check/missing_otherwise.syn"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    let out = exits(
+        synapse().args(["check", "tests/cases/check/missing_otherwise.syn"]),
+        0,
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("W0501"));
 }
 
@@ -123,11 +115,7 @@ fn json_diagnostics_have_the_documented_fields() {
 
 #[test]
 fn missing_file_is_an_io_error_exit_2() {
-    let out = synapse()
-        .args(["check", "no/such/file.syn"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    let out = exits(synapse().args(["check", "no/such/file.syn"]), 2);
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read"));
 }
 
@@ -162,12 +150,7 @@ fn fmt_rewrites_in_place_and_check_reports_it() {
     let path = dir.path().join("p.syn");
     let messy = "domain{objects car terrains road}\npreference p->{ok,no}{ok when distance_to(car)>?d // keep\nno otherwise}\n";
     std::fs::write(&path, messy).unwrap();
-    let out = synapse()
-        .args(["fmt", "--check"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    exits(synapse().args(["fmt", "--check"]).arg(&path), 1);
     assert_eq!(
         std::fs::read_to_string(&path).unwrap(),
         messy,

@@ -3,12 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use synapse::scenegen::{generate_to_dir, SceneSpec};
 
-fn synapse() -> Command {
-    Command::cargo_bin("synapse").expect("the synapse binary is built")
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{exits, synapse};
 
 fn small_scene(dir: &Path) -> PathBuf {
     let scene = dir.join("scene");
@@ -60,12 +59,12 @@ fn run_writes_labels_and_overlay_and_reports_json() {
 fn run_names_unfilled_holes_and_accepts_them_on_the_command_line() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = small_scene(tmp.path());
-    let out = synapse()
-        .args(["run", "examples/dropoff_sketch.syn", "--scene"])
-        .arg(&scene)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    let out = exits(
+        synapse()
+            .args(["run", "examples/dropoff_sketch.syn", "--scene"])
+            .arg(&scene),
+        1,
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("E0801") && err.contains("?d_person") && err.contains("--holes"),
@@ -93,12 +92,12 @@ fn run_rejects_broken_scenes_with_a_diagnostic() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = small_scene(tmp.path());
     std::fs::write(scene.join("terrain.png"), b"not a png").unwrap();
-    let out = synapse()
-        .args(["run", "examples/contingency.syn", "--scene"])
-        .arg(&scene)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    let out = exits(
+        synapse()
+            .args(["run", "examples/contingency.syn", "--scene"])
+            .arg(&scene),
+        1,
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("terrain.png"), "{err}");
     let out = synapse()
@@ -177,18 +176,13 @@ fn explain_maps_are_written() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = small_scene(tmp.path());
     let map = tmp.path().join("why.png");
-    let out = synapse()
-        .args(["explain", "examples/contingency.syn", "--scene"])
-        .arg(&scene)
-        .arg("--map")
-        .arg(&map)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    exits(
+        synapse()
+            .args(["explain", "examples/contingency.syn", "--scene"])
+            .arg(&scene)
+            .arg("--map")
+            .arg(&map),
+        0,
     );
     for p in [map.clone(), tmp.path().join("why.margin.png")] {
         let img = image::open(&p).unwrap();
@@ -203,18 +197,9 @@ fn real_demos(tmp: &Path) -> Option<PathBuf> {
         return None;
     }
     let demos = tmp.join("demos.toml");
-    let out = synapse()
-        .arg("import-ssr")
-        .arg(&ssr)
-        .arg("-o")
-        .arg(&demos)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    exits(
+        synapse().arg("import-ssr").arg(&ssr).arg("-o").arg(&demos),
+        0,
     );
     Some(demos)
 }
@@ -225,16 +210,11 @@ fn explain_demos_names_the_misses_of_the_papers_program() {
     let Some(demos) = real_demos(tmp.path()) else {
         return;
     };
-    let out = synapse()
-        .args(["explain", "examples/contingency.syn", "--demos"])
-        .arg(&demos)
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = exits(
+        synapse()
+            .args(["explain", "examples/contingency.syn", "--demos"])
+            .arg(&demos),
+        0,
     );
     let prose = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -334,16 +314,16 @@ fn learn_then_eval_on_the_real_demonstrations() {
     assert_eq!(v["correct"], 28, "{v}");
     // Learning again from the learned program changes nothing.
     let again = tmp.path().join("again.syn");
-    let out = synapse()
-        .arg("learn")
-        .arg(&learned)
-        .arg("--demos")
-        .arg(&demos)
-        .arg("-o")
-        .arg(&again)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    exits(
+        synapse()
+            .arg("learn")
+            .arg(&learned)
+            .arg("--demos")
+            .arg(&demos)
+            .arg("-o")
+            .arg(&again),
+        0,
+    );
     assert_eq!(std::fs::read_to_string(&again).unwrap(), text);
 }
 
@@ -364,15 +344,15 @@ fn contradictory_demonstrations_still_give_a_program_and_name_the_misses() {
         "domain { objects car terrains sidewalk }\npreference p -> {safe, unsafe} {\n    safe when is_on(sidewalk) and is_far_away_from(car, ?d)\n    unsafe otherwise\n}\n",
     )
     .unwrap();
-    let out = synapse()
-        .arg("learn")
-        .arg(&prog)
-        .arg("--demos")
-        .arg(&demos)
-        .arg("--write")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    let out = exits(
+        synapse()
+            .arg("learn")
+            .arg(&prog)
+            .arg("--demos")
+            .arg(&demos)
+            .arg("--write"),
+        0,
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("W0702") && (err.contains(": a") || err.contains(": b")),
