@@ -18,6 +18,21 @@ fn synapse(dir: &Path) -> Command {
     c
 }
 
+/// A fresh directory holding `p.syn` (the sketch), and `synapse sketch p.syn EXTRA --says
+/// SENTENCE` run in it.
+fn sketch_says(extra: &[&str], sentence: &str) -> (tempfile::TempDir, std::process::Output) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
+    let out = synapse(dir.path())
+        .args(["sketch", "p.syn"])
+        .args(extra)
+        .arg("--says")
+        .arg(sentence)
+        .output()
+        .unwrap();
+    (dir, out)
+}
+
 fn stdout(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
@@ -28,13 +43,10 @@ fn stderr(out: &std::process::Output) -> String {
 
 #[test]
 fn json_has_the_parse_and_the_program() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
-    let out = synapse(dir.path())
-        .args(["sketch", "p.syn", "--format", "json", "--says"])
-        .arg("Not safe as it is too close to the car, even though on a sidewalk.")
-        .output()
-        .unwrap();
+    let (dir, out) = sketch_says(
+        &["--format", "json"],
+        "Not safe as it is too close to the car, even though on a sidewalk.",
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(v["label"], "unsafe");
@@ -107,13 +119,10 @@ fn write_updates_the_file_and_the_result_checks() {
 
 #[test]
 fn an_unknown_predicate_starts_the_library_dialogue() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
-    let out = synapse(dir.path())
-        .args(["sketch", "p.syn", "--says"])
-        .arg("It is unsafe since it is in the shade, even though on a sidewalk.")
-        .output()
-        .unwrap();
+    let (dir, out) = sketch_says(
+        &[],
+        "It is unsafe since it is in the shade, even though on a sidewalk.",
+    );
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(err.contains("\"in the shade\""), "{err}");
@@ -381,13 +390,7 @@ fn define_file_stores_a_concept_file() {
 
 #[test]
 fn a_class_the_domain_lacks_is_not_taken_for_a_predicate() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("p.syn"), SKETCH).unwrap();
-    let out = synapse(dir.path())
-        .args(["sketch", "p.syn", "--says"])
-        .arg("Safe as it is far from the dog and on a sidewalk.")
-        .output()
-        .unwrap();
+    let (_dir, out) = sketch_says(&[], "Safe as it is far from the dog and on a sidewalk.");
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(
