@@ -7,8 +7,7 @@
 //! Needs ONNX Runtime (`ORT_DYLIB_PATH`, or the `onnxruntime` wheel found through python3);
 //! prints a message and measures nothing without it.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use image::RgbImage;
@@ -16,20 +15,9 @@ use synapse::perceive::config::InputConfig;
 use synapse::perceive::preprocess::{encode as encode_input, InputPlan};
 use synapse::perceive::{CameraConfig, Perceiver, PerceptionConfig};
 
-fn library() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("ORT_DYLIB_PATH").filter(|p| !p.is_empty()) {
-        return Some(PathBuf::from(p));
-    }
-    let out = Command::new("python3")
-        .args([
-            "-c",
-            "import glob,os,onnxruntime as o;print(sorted(glob.glob(os.path.join(os.path.dirname(o.__file__),'capi','libonnxruntime.so*')))[0])",
-        ])
-        .output()
-        .ok()?;
-    let p = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    (out.status.success() && p.is_file()).then_some(p)
-}
+#[path = "../tests/perceive_support/mod.rs"]
+mod perceive_support;
+use perceive_support::model;
 
 fn photo() -> RgbImage {
     // Sky, road and grass with a little texture, so resizing does real work.
@@ -43,14 +31,6 @@ fn photo() -> RgbImage {
             image::Rgb([30, 200 - n, 30 + n])
         }
     })
-}
-
-fn model(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/models")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 fn configs() -> Vec<(&'static str, String)> {
@@ -102,8 +82,8 @@ fn encode(c: &mut Criterion) {
 }
 
 fn perceive(c: &mut Criterion) {
-    let Some(lib) = library() else {
-        eprintln!("perceive bench: ONNX Runtime not found (pip install onnxruntime==1.31.1, or set ORT_DYLIB_PATH); nothing measured");
+    // Prints why when there is none.
+    let Some(lib) = perceive_support::ort_library() else {
         return;
     };
     let image = photo();
