@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 use synapse::diagnostics::{render_json, render_terminal};
 use synapse::load::{compile, FsResolver, ModuleText};
 
+#[path = "support/golden.rs"]
+mod golden;
+
 fn cases() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/check");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -19,16 +22,8 @@ fn cases() -> Vec<PathBuf> {
 }
 
 fn compare_or_update(path: &Path, actual: &str, failures: &mut Vec<String>) {
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(path, actual).expect("golden file writable");
-        return;
-    }
-    let expected = std::fs::read_to_string(path).unwrap_or_default();
-    if expected != actual {
-        failures.push(format!(
-            "{} differs:\n--- expected\n{expected}\n--- actual\n{actual}",
-            path.display()
-        ));
+    if let Err(difference) = golden::compare_or_update(path, actual) {
+        failures.push(difference);
     }
 }
 

@@ -13,6 +13,9 @@ use synapse::lifelong::Lifelong;
 use synapse::load::compile_str;
 use synapse::nl::RuleParser;
 
+#[path = "support/golden.rs"]
+mod golden;
+
 fn data_dir() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/synapse-contingency");
     if dir.join("ssr").is_dir() {
@@ -110,17 +113,7 @@ fn the_29_sentences_build_and_learn_a_program() {
         run.steps.last().and_then(|s| s.fit).unwrap_or(0),
         run.program
     ));
-    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/sketch/lifelong.txt");
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(&golden, &out).unwrap();
-    }
-    let expected = std::fs::read_to_string(&golden).unwrap_or_default();
-    assert_eq!(
-        expected,
-        out,
-        "the run differs from {} (UPDATE_GOLDEN=1 to accept)",
-        golden.display()
-    );
+    golden::assert_golden("tests/golden/sketch/lifelong.txt", &out);
     assert!(
         last >= paper_right,
         "from the sentences alone the final program should do at least as well as the paper's ({last} vs {paper_right})"

@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 
 use synapse::nl::{contingency_vocabulary, ExplanationParser, RuleParser};
 
+#[path = "support/golden.rs"]
+mod golden;
+
 fn data_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/synapse-contingency")
 }
@@ -64,16 +67,7 @@ fn contingency_sentences_match_golden() {
         return;
     }
     let actual = render(&dir);
-    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/nl/contingency.txt");
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(&golden, &actual).unwrap();
-        return;
-    }
-    let expected = std::fs::read_to_string(&golden).unwrap_or_default();
-    assert!(
-        expected == actual,
-        "golden mismatch; rerun with UPDATE_GOLDEN=1 and review the diff\n{actual}"
-    );
+    golden::assert_golden("tests/golden/nl/contingency.txt", &actual);
 }
 
 #[test]

@@ -3,11 +3,12 @@
 //! it made and the final program are recorded in `tests/golden/sketch/dropoff.txt`
 //! (regenerate: `UPDATE_GOLDEN=1 cargo test --test sketch_golden`).
 
-use std::path::Path;
-
 use synapse::load::compile_str;
 use synapse::nl::{ExplanationParser, RuleParser};
 use synapse::sketch::{labels_of, update_sketch, vocabulary, SketchRequest};
+
+#[path = "support/golden.rs"]
+mod golden;
 
 const START: &str = "//! DROPOFF, from sentences only.\n\ndomain {\n    objects  barricade, board, bush, car, entrance, person, pole, staircase, tree, wall\n    terrains sidewalk, grass, speedway, tiles, bricks, road\n}\n";
 
@@ -86,15 +87,5 @@ fn dropoff_sentences_build_a_sketch() {
     }
     out.push_str(&text);
     assert!(!compile_str("dropoff.syn", &text).has_errors());
-    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/sketch/dropoff.txt");
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(&golden, &out).unwrap();
-    }
-    let expected = std::fs::read_to_string(&golden).unwrap_or_default();
-    assert_eq!(
-        expected,
-        out,
-        "differs from {} (UPDATE_GOLDEN=1 to accept)",
-        golden.display()
-    );
+    golden::assert_golden("tests/golden/sketch/dropoff.txt", &out);
 }
