@@ -7,11 +7,8 @@ use image::{Rgb, RgbImage};
 
 use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::hole_values;
 use crate::explain::{decision_maps, explain_demos, explain_pixel};
 use crate::fsutil::write_atomic;
-use crate::ir::lower;
-use crate::learn::pick_preference;
 use crate::render::png_bytes;
 
 #[derive(clap::Args, Debug)]
@@ -69,16 +66,12 @@ pub fn run(args: ExplainArgs) -> i32 {
         return super::usage_error("with --scene, give --at X,Y and/or --map OUT.png");
     }
     let program = &compiled.checked.program;
-    let pref = match pick_preference(program, args.preference.as_deref()) {
-        Ok(p) => p,
-        Err(d) => return fail(d),
-    };
-    let lowered = match lower(program, pref) {
-        Ok(l) => l,
-        Err(d) => return fail(d),
-    };
-    let holes = match hole_values(&program.holes, &lowered, &[]) {
-        Ok(v) => v,
+    let super::Runnable {
+        preference: pref,
+        holes,
+        ..
+    } = match super::runnable(program, args.preference.as_deref(), &[]) {
+        Ok(r) => r,
         Err(d) => return fail(d),
     };
     let scenes = super::scenes::SceneDirs::new(program);

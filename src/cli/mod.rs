@@ -198,6 +198,30 @@ pub fn checked_program(
     Ok(compiled)
 }
 
+/// A preference of a checked program lowered to the IR, with a value for every hole it
+/// uses (learned, or given in `overrides`): what `run` and `explain` evaluate.
+pub struct Runnable {
+    pub preference: usize,
+    pub lowered: crate::ir::Lowered,
+    pub holes: Vec<Option<f64>>,
+}
+
+/// Picks the preference (the only one, or the named one), lowers it and fills its holes.
+pub fn runnable(
+    program: &crate::check::program::Program,
+    preference: Option<&str>,
+    overrides: &[(String, f64)],
+) -> Result<Runnable, Diagnostic> {
+    let preference = crate::learn::pick_preference(program, preference)?;
+    let lowered = crate::ir::lower(program, preference)?;
+    let holes = crate::eval::hole_values(&program.holes, &lowered, overrides)?;
+    Ok(Runnable {
+        preference,
+        lowered,
+        holes,
+    })
+}
+
 /// Prints a usage or I/O error and returns exit code 2.
 pub fn usage_error(message: &str) -> i32 {
     eprintln!("error: {message}");

@@ -7,10 +7,8 @@ use serde_json::json;
 
 use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::{evaluate, hole_values, FeatureSource};
+use crate::eval::{evaluate, FeatureSource};
 use crate::fsutil::write_atomic;
-use crate::ir::lower;
-use crate::learn::pick_preference;
 use crate::render::{label_png, overlay, png_bytes};
 
 #[derive(clap::Args, Debug)]
@@ -69,20 +67,13 @@ pub fn run(args: RunArgs) -> i32 {
         EXIT_INPUT_ERROR
     };
     let program = &compiled.checked.program;
-    let pref = match pick_preference(program, args.preference.as_deref()) {
-        Ok(p) => p,
-        Err(d) => return fail(d),
-    };
-    let lowered = match lower(program, pref) {
-        Ok(l) => l,
-        Err(d) => return fail(d),
-    };
-    let values = match hole_values(
-        &program.holes,
-        &lowered,
-        args.holes.as_ref().map(|h| h.0.as_slice()).unwrap_or(&[]),
-    ) {
-        Ok(v) => v,
+    let overrides = args.holes.as_ref().map(|h| h.0.as_slice()).unwrap_or(&[]);
+    let super::Runnable {
+        lowered,
+        holes: values,
+        ..
+    } = match super::runnable(program, args.preference.as_deref(), overrides) {
+        Ok(r) => r,
         Err(d) => return fail(d),
     };
     if !args.scene.join("scene.toml").exists()
