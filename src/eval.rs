@@ -419,35 +419,12 @@ fn view<'a>(
 
 #[inline]
 fn test(op: CmpOp, x: f32, y: f32) -> bool {
-    match op {
-        CmpOp::Lt => x < y,
-        CmpOp::Le => x <= y,
-        CmpOp::Gt => x > y,
-        CmpOp::Ge => x >= y,
-        CmpOp::Eq | CmpOp::Assign => x == y,
-        CmpOp::Ne => x != y,
-    }
+    op.holds(x, y)
 }
 
 #[inline]
 fn apply(op: ArithOp, x: f32, y: f32) -> f32 {
-    match op {
-        ArithOp::Add => x + y,
-        ArithOp::Sub => x - y,
-        ArithOp::Mul => x * y,
-        ArithOp::Div => x / y,
-    }
-}
-
-/// `y OP x` ⇔ `x mirror(OP) y`.
-fn mirror(op: CmpOp) -> CmpOp {
-    match op {
-        CmpOp::Lt => CmpOp::Gt,
-        CmpOp::Le => CmpOp::Ge,
-        CmpOp::Gt => CmpOp::Lt,
-        CmpOp::Ge => CmpOp::Le,
-        other => other,
-    }
+    op.apply(x, y)
 }
 
 /// `out[i] = xs[i] OP y`, one loop per operator so that the compiler vectorises it: the
@@ -472,7 +449,7 @@ fn mask_tile<'a>(node: &Node, view: &dyn Fn(usize) -> Tile<'a>, out: &mut [u8]) 
     match node {
         Node::Compare(op, a, b) => match (view(*a), view(*b)) {
             (Tile::Numbers(xs), Tile::Scalar(y)) => compare_field(*op, xs, y, out),
-            (Tile::Scalar(x), Tile::Numbers(ys)) => compare_field(mirror(*op), ys, x, out),
+            (Tile::Scalar(x), Tile::Numbers(ys)) => compare_field(op.mirrored(), ys, x, out),
             (a, b) => out
                 .iter_mut()
                 .enumerate()

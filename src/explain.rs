@@ -480,7 +480,7 @@ impl Tracer<'_> {
                 // Put the feature on the left, the threshold on the right.
                 let (fv, fs, tv, ts, op2) = match (&sa, &sb) {
                     (Source::Feature(..), _) => (va, sa, vb, sb, *op),
-                    (_, Source::Feature(..)) => (vb, sb, va, sa, mirror(*op)),
+                    (_, Source::Feature(..)) => (vb, sb, va, sa, op.mirrored()),
                     _ => (va, sa, vb, sb, *op),
                 };
                 let feature = match &fs {
@@ -537,12 +537,7 @@ impl Tracer<'_> {
             TExprKind::Arith(op, a, b) => {
                 let x = self.eval(a, args)?.0.num();
                 let y = self.eval(b, args)?.0.num();
-                let v = match op {
-                    crate::syntax::ast::ArithOp::Add => x + y,
-                    crate::syntax::ast::ArithOp::Sub => x - y,
-                    crate::syntax::ast::ArithOp::Mul => x * y,
-                    crate::syntax::ast::ArithOp::Div => x / y,
-                };
+                let v = op.apply(x, y);
                 (V::Num(v), Source::Computed, None)
             }
             TExprKind::Neg(a) => (V::Num(-self.eval(a, args)?.0.num()), Source::Computed, None),
@@ -604,25 +599,7 @@ fn compare(op: CmpOp, a: &V, b: &V) -> bool {
             _ => x == y,
         };
     }
-    let (x, y) = (a.num(), b.num());
-    match op {
-        CmpOp::Lt => x < y,
-        CmpOp::Le => x <= y,
-        CmpOp::Gt => x > y,
-        CmpOp::Ge => x >= y,
-        CmpOp::Eq | CmpOp::Assign => x == y,
-        CmpOp::Ne => x != y,
-    }
-}
-
-fn mirror(op: CmpOp) -> CmpOp {
-    match op {
-        CmpOp::Lt => CmpOp::Gt,
-        CmpOp::Le => CmpOp::Ge,
-        CmpOp::Gt => CmpOp::Lt,
-        CmpOp::Ge => CmpOp::Le,
-        o => o,
-    }
+    op.holds(a.num(), b.num())
 }
 
 /// Explains the label of the pixel at `pixel` (row-major index).

@@ -25,7 +25,7 @@
 
 use super::{DemoFields, PartialEvaluator};
 use crate::ir::Node;
-use crate::syntax::ast::{ArithOp, CmpOp};
+use crate::syntax::ast::CmpOp;
 
 /// What a node is at one pixel, as far as the key needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,12 +146,7 @@ impl KeyScratch {
                     }
                     let (x, y) = (self.num[*a], self.num[*b]);
                     // As `arith`: hole-free arithmetic rounded to f32, like the evaluator.
-                    let k = match op {
-                        ArithOp::Add => x + y,
-                        ArithOp::Sub => x - y,
-                        ArithOp::Mul => x * y,
-                        ArithOp::Div => x / y,
-                    };
+                    let k = op.apply(x, y);
                     num_of(k as f32 as f64)
                 }
                 Node::Neg(a) => {

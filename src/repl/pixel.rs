@@ -7,7 +7,6 @@
 use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::FeatureSource;
 use crate::ir::{Lowered, Node};
-use crate::syntax::ast::{ArithOp, CmpOp};
 
 /// The value of each node of `program` at pixel `(x, y)`; booleans are 0 or 1.
 pub fn node_values(
@@ -55,23 +54,11 @@ pub fn node_values(
             },
             Node::Compare(op, a, b) => {
                 let (a, b) = (v(*a), v(*b));
-                truth(match op {
-                    CmpOp::Lt => a < b,
-                    CmpOp::Le => a <= b,
-                    CmpOp::Gt => a > b,
-                    CmpOp::Ge => a >= b,
-                    CmpOp::Eq | CmpOp::Assign => a == b,
-                    CmpOp::Ne => a != b,
-                })
+                truth(op.holds(a, b))
             }
             Node::Arith(op, a, b) => {
                 let (a, b) = (v(*a), v(*b));
-                match op {
-                    ArithOp::Add => a + b,
-                    ArithOp::Sub => a - b,
-                    ArithOp::Mul => a * b,
-                    ArithOp::Div => a / b,
-                }
+                op.apply(a, b)
             }
             Node::Neg(a) => -v(*a),
             Node::Not(a) => truth(v(*a) == 0.0),

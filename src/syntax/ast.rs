@@ -220,6 +220,30 @@ pub enum CmpOp {
 }
 
 impl CmpOp {
+    /// Whether `x OP y` holds (`=` is read as `==`, which the checker reports).
+    #[inline]
+    pub fn holds<T: PartialOrd>(self, x: T, y: T) -> bool {
+        match self {
+            CmpOp::Lt => x < y,
+            CmpOp::Le => x <= y,
+            CmpOp::Gt => x > y,
+            CmpOp::Ge => x >= y,
+            CmpOp::Eq | CmpOp::Assign => x == y,
+            CmpOp::Ne => x != y,
+        }
+    }
+
+    /// The operator with its sides swapped: `y OP x` ⇔ `x OP.mirrored() y`.
+    pub fn mirrored(self) -> CmpOp {
+        match self {
+            CmpOp::Lt => CmpOp::Gt,
+            CmpOp::Le => CmpOp::Ge,
+            CmpOp::Gt => CmpOp::Lt,
+            CmpOp::Ge => CmpOp::Le,
+            other => other,
+        }
+    }
+
     pub fn text(self) -> &'static str {
         match self {
             CmpOp::Lt => "<",
@@ -242,6 +266,23 @@ pub enum ArithOp {
 }
 
 impl ArithOp {
+    /// `x OP y`.
+    #[inline]
+    pub fn apply<T>(self, x: T, y: T) -> T
+    where
+        T: std::ops::Add<Output = T>
+            + std::ops::Sub<Output = T>
+            + std::ops::Mul<Output = T>
+            + std::ops::Div<Output = T>,
+    {
+        match self {
+            ArithOp::Add => x + y,
+            ArithOp::Sub => x - y,
+            ArithOp::Mul => x * y,
+            ArithOp::Div => x / y,
+        }
+    }
+
     pub fn text(self) -> &'static str {
         match self {
             ArithOp::Add => "+",
