@@ -28,6 +28,7 @@
 //!   at most [`PARKING_BAY_MAX_WIDTH_M`] apart, along the ground's Y axis or its X axis.
 //! - `available_parking_lines`: 1 everywhere when the scene shows any parking line, else 0.
 
+use std::borrow::Cow;
 use std::fmt;
 use std::sync::Arc;
 
@@ -135,17 +136,20 @@ pub(crate) fn compute(scene: &Scene, key: &FeatureKey) -> Result<Arc<Array2<f32>
 
 /// Pixels whose ground point stands for the object's position on the ground.
 #[inline(never)] // keeps each field visible in profiles
-fn contact_pixels(scene: &Scene, mask: &[bool], pixels: &[u32]) -> Vec<u32> {
+fn contact_pixels<'a>(scene: &Scene, mask: &[bool], pixels: &'a [u32]) -> Cow<'a, [u32]> {
     if scene.depth.is_some() {
-        return pixels.to_vec();
+        // Every mask pixel: the mask's own list, not a copy.
+        return Cow::Borrowed(pixels);
     }
     // Flat ground: the bottom pixel of each vertical run (no mask pixel right below).
     let w = scene.width as usize;
-    pixels
-        .iter()
-        .copied()
-        .filter(|&p| mask.get(p as usize + w).is_none_or(|&below| !below))
-        .collect()
+    Cow::Owned(
+        pixels
+            .iter()
+            .copied()
+            .filter(|&p| mask.get(p as usize + w).is_none_or(|&below| !below))
+            .collect(),
+    )
 }
 
 /// Marks the ground cells of the class's sites (see [`contact_pixels`]; terrain classes
@@ -162,7 +166,7 @@ fn mark_sites<'a>(scene: &'a Scene, class: &str, site_cells: &mut [bool]) -> (bo
         }
     };
     if let (Some(mask), Some(pixels)) = (scene.objects.get(class), scene.object_pixels.get(class)) {
-        for p in contact_pixels(scene, mask, pixels) {
+        for &p in contact_pixels(scene, mask, pixels).iter() {
             mark(cell[p as usize]);
         }
         return (any, pixels);
@@ -663,7 +667,7 @@ mod tests {
             for class in ["person", "pole", "car", "tree", "wall", "entrance"] {
                 let (mask, pixels) = (&scene.objects[class], &scene.object_pixels[class]);
                 let mut contacts: HashMap<usize, Vec<f32>> = HashMap::new();
-                for p in contact_pixels(&scene, mask, pixels) {
+                for &p in contact_pixels(&scene, mask, pixels).iter() {
                     if let Some((a, range)) = g.polar(p as usize) {
                         contacts.entry(a).or_default().push(range);
                     }
