@@ -6,7 +6,6 @@
 //! beyond 65.535 m or unknown are 0), `marks.png`, `lines.png`, `scene.toml`.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 
 use image::{ImageBuffer, ImageFormat, Luma};
@@ -146,20 +145,7 @@ where
     write_atomic(&path, bytes.get_ref())
 }
 
-/// Writes `bytes` to a temporary file next to `path`, then renames it over `path`.
+/// [`crate::fsutil::write_atomic`], with the scene's error type.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| SceneError::io(path, e))?;
-    tmp.write_all(bytes).map_err(|e| SceneError::io(path, e))?;
-    // Temporary files are private (0600); scene files are ordinary files.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| SceneError::io(path, e))?;
-    }
-    tmp.persist(path)
-        .map_err(|e| SceneError::io(path, e.error))?;
-    Ok(())
+    crate::fsutil::write_atomic(path, bytes).map_err(|e| SceneError::io(path, e))
 }
