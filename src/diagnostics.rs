@@ -282,6 +282,11 @@ pub mod codes {
         UNSATISFIED_DEMOS = "W0702" "unsatisfied-demonstrations";
         SOLVER_TIMEOUT = "W0703" "solver-time-limit";
         SOLVER_FAILED = "E0704" "solver-failed";
+        VALUE_AT_BOUND = "W0705" "value-at-bound";
+        CONFLICTING_DEMOS = "W0706" "conflicting-demonstrations";
+        MASK_SIZE_MISMATCH = "E0707" "mask-size-mismatch";
+        UNCONSTRAINED_HOLE = "W0708" "unconstrained-hole";
+        STATED_VALUE_CONTRADICTED = "W0709" "stated-value-contradicted";
         UNFILLED_HOLES = "E0801" "unfilled-holes";
         UNSUPPORTED_FEATURE = "E0802" "unsupported-feature";
         AMBIGUOUS_PREFERENCE = "E0803" "ambiguous-preference";

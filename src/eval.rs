@@ -112,89 +112,8 @@ pub fn evaluate(
 ) -> Result<LabelMap, Diagnostic> {
     let (height, width) = scene.shape();
     let n = height * width;
-    // Plan: decide each node's slot, load fields, fold everything that is constant.
-    let mut fields: Vec<Arc<Array2<f32>>> = Vec::new();
-    let mut slots: Vec<Slot> = Vec::with_capacity(program.nodes.len());
-    let mut numbers = 0usize;
-    let mut masks = 0usize;
-    for node in &program.nodes {
-        let scalar = |id: usize| match slots[id] {
-            Slot::Scalar(v) => Some(v),
-            _ => None,
-        };
-        let slot = match node {
-            Node::Feature(f) => {
-                let field = scene.field(f)?;
-                if field.len() != n || field.as_slice().is_none() {
-                    return Err(Diagnostic::error(
-                        codes::SCENE_SIZE_MISMATCH,
-                        format!("the scene's `{f}` field does not have one value per pixel"),
-                    ));
-                }
-                fields.push(field);
-                Slot::Field(fields.len() - 1)
-            }
-            Node::Const(b) => Slot::Scalar(b.get() as f32),
-            Node::Class(kind, name) => {
-                Slot::Scalar(scene.class_value(*kind, name).unwrap_or(f32::NAN))
-            }
-            Node::Label(i) => Slot::Scalar(*i as f32),
-            Node::Hole(h) => match holes.get(*h).copied().flatten() {
-                Some(v) => Slot::Scalar(v as f32),
-                None => {
-                    return Err(Diagnostic::error(
-                        codes::UNFILLED_HOLES,
-                        "a hole of the program has no value",
-                    ))
-                }
-            },
-            Node::Compare(op, a, b) => match (scalar(*a), scalar(*b)) {
-                (Some(x), Some(y)) => Slot::Scalar(test(*op, x, y) as u8 as f32),
-                _ => next(&mut masks, Slot::Mask),
-            },
-            Node::Arith(op, a, b) => match (scalar(*a), scalar(*b)) {
-                (Some(x), Some(y)) => Slot::Scalar(apply(*op, x, y)),
-                _ => next(&mut numbers, Slot::Numbers),
-            },
-            Node::Neg(a) => match scalar(*a) {
-                Some(x) => Slot::Scalar(-x),
-                None => next(&mut numbers, Slot::Numbers),
-            },
-            Node::Not(a) => match scalar(*a) {
-                Some(x) => Slot::Scalar((x == 0.0) as u8 as f32),
-                None => next(&mut masks, Slot::Mask),
-            },
-            Node::And(items) | Node::Or(items) => {
-                let is_and = matches!(node, Node::And(_));
-                let consts: Vec<Option<f32>> = items.iter().map(|i| scalar(*i)).collect();
-                if consts
-                    .iter()
-                    .any(|c| c.is_some_and(|v| (v != 0.0) != is_and))
-                {
-                    Slot::Scalar((!is_and) as u8 as f32)
-                } else if consts.iter().all(Option::is_some) {
-                    Slot::Scalar(is_and as u8 as f32)
-                } else {
-                    next(&mut masks, Slot::Mask)
-                }
-            }
-            Node::Select(c, t, f) => match (scalar(*c), scalar(*t), scalar(*f)) {
-                (Some(c), Some(t), Some(f)) => Slot::Scalar(if c != 0.0 { t } else { f }),
-                _ => next(&mut numbers, Slot::Numbers),
-            },
-        };
-        slots.push(slot);
-    }
-    let mut tiles = Tiles {
-        program,
-        slots: &slots,
-        fields: &fields,
-        numbers: vec![vec![0f32; TILE]; numbers],
-        masks: vec![vec![0u8; TILE]; masks],
-        done: vec![false; program.nodes.len()],
-        start: 0,
-        len: 0,
-    };
+    let plan = Plan::new(program, scene, holes)?;
+    let mut tiles = plan.tiles(program);
     let mut pixels = vec![NO_LABEL; n];
     let labels = program.labels.len();
     let as_label = |l: f32| {
@@ -269,6 +188,149 @@ pub fn evaluate(
         labels: program.labels.clone(),
         pixels,
     })
+}
+
+/// What evaluation decides before touching a pixel: each node's slot, the feature fields
+/// it reads, and how many per-tile buffers it needs. Everything constant is folded here.
+struct Plan {
+    slots: Vec<Slot>,
+    fields: Vec<Arc<Array2<f32>>>,
+    numbers: usize,
+    masks: usize,
+}
+
+impl Plan {
+    fn new(
+        program: &Lowered,
+        scene: &dyn FeatureSource,
+        holes: &[Option<f64>],
+    ) -> Result<Plan, Diagnostic> {
+        let (height, width) = scene.shape();
+        let n = height * width;
+        let mut fields: Vec<Arc<Array2<f32>>> = Vec::new();
+        let mut slots: Vec<Slot> = Vec::with_capacity(program.nodes.len());
+        let mut numbers = 0usize;
+        let mut masks = 0usize;
+        for node in &program.nodes {
+            let scalar = |id: usize| match slots[id] {
+                Slot::Scalar(v) => Some(v),
+                _ => None,
+            };
+            let slot = match node {
+                Node::Feature(f) => {
+                    let field = scene.field(f)?;
+                    if field.len() != n || field.as_slice().is_none() {
+                        return Err(Diagnostic::error(
+                            codes::SCENE_SIZE_MISMATCH,
+                            format!("the scene's `{f}` field does not have one value per pixel"),
+                        ));
+                    }
+                    fields.push(field);
+                    Slot::Field(fields.len() - 1)
+                }
+                Node::Const(b) => Slot::Scalar(b.get() as f32),
+                Node::Class(kind, name) => {
+                    Slot::Scalar(scene.class_value(*kind, name).unwrap_or(f32::NAN))
+                }
+                Node::Label(i) => Slot::Scalar(*i as f32),
+                Node::Hole(h) => match holes.get(*h).copied().flatten() {
+                    Some(v) => Slot::Scalar(v as f32),
+                    None => {
+                        return Err(Diagnostic::error(
+                            codes::UNFILLED_HOLES,
+                            "a hole of the program has no value",
+                        ))
+                    }
+                },
+                Node::Compare(op, a, b) => match (scalar(*a), scalar(*b)) {
+                    (Some(x), Some(y)) => Slot::Scalar(test(*op, x, y) as u8 as f32),
+                    _ => next(&mut masks, Slot::Mask),
+                },
+                Node::Arith(op, a, b) => match (scalar(*a), scalar(*b)) {
+                    (Some(x), Some(y)) => Slot::Scalar(apply(*op, x, y)),
+                    _ => next(&mut numbers, Slot::Numbers),
+                },
+                Node::Neg(a) => match scalar(*a) {
+                    Some(x) => Slot::Scalar(-x),
+                    None => next(&mut numbers, Slot::Numbers),
+                },
+                Node::Not(a) => match scalar(*a) {
+                    Some(x) => Slot::Scalar((x == 0.0) as u8 as f32),
+                    None => next(&mut masks, Slot::Mask),
+                },
+                Node::And(items) | Node::Or(items) => {
+                    let is_and = matches!(node, Node::And(_));
+                    let consts: Vec<Option<f32>> = items.iter().map(|i| scalar(*i)).collect();
+                    if consts
+                        .iter()
+                        .any(|c| c.is_some_and(|v| (v != 0.0) != is_and))
+                    {
+                        Slot::Scalar((!is_and) as u8 as f32)
+                    } else if consts.iter().all(Option::is_some) {
+                        Slot::Scalar(is_and as u8 as f32)
+                    } else {
+                        next(&mut masks, Slot::Mask)
+                    }
+                }
+                Node::Select(c, t, f) => match (scalar(*c), scalar(*t), scalar(*f)) {
+                    (Some(c), Some(t), Some(f)) => Slot::Scalar(if c != 0.0 { t } else { f }),
+                    _ => next(&mut numbers, Slot::Numbers),
+                },
+            };
+            slots.push(slot);
+        }
+        Ok(Plan {
+            slots,
+            fields,
+            numbers,
+            masks,
+        })
+    }
+
+    fn tiles<'a>(&'a self, program: &'a Lowered) -> Tiles<'a> {
+        Tiles {
+            program,
+            slots: &self.slots,
+            fields: &self.fields,
+            numbers: vec![vec![0f32; TILE]; self.numbers],
+            masks: vec![vec![0u8; TILE]; self.masks],
+            done: vec![false; program.nodes.len()],
+            start: 0,
+            len: 0,
+        }
+    }
+}
+
+/// The value of node `node` of `program` at every pixel of `scene` (row-major), with hole
+/// values `holes[hole_id]`: the same arithmetic as [`evaluate`], for callers that need a
+/// numeric sub-expression rather than labels (conditions read 0 or 1).
+pub fn evaluate_node(
+    program: &Lowered,
+    scene: &dyn FeatureSource,
+    holes: &[Option<f64>],
+    node: usize,
+) -> Result<Vec<f32>, Diagnostic> {
+    if node >= program.nodes.len() {
+        return Err(Diagnostic::error(
+            codes::SOLVER_FAILED,
+            "internal error: evaluating a node the program does not have",
+        ));
+    }
+    let (height, width) = scene.shape();
+    let n = height * width;
+    let plan = Plan::new(program, scene, holes)?;
+    let mut tiles = plan.tiles(program);
+    let mut out = Vec::with_capacity(n);
+    let mut start = 0;
+    while start < n {
+        let len = TILE.min(n - start);
+        tiles.begin(start, len);
+        tiles.ensure(node);
+        let view = tiles.view(node);
+        out.extend((0..len).map(|i| view.at(i)));
+        start += len;
+    }
+    Ok(out)
 }
 
 /// The per-tile state of an evaluation: one buffer per node that needs one, and which

@@ -344,8 +344,12 @@ impl<'a> Printer<'a> {
             let value = number(&e.value);
             let mut line = format!("    {hole:width$} = {value}");
             if let Some((lo, hi)) = &e.optimal {
+                let (open, close) = match e.optimal_closed {
+                    Some((a, b)) => (if a { "[" } else { "(" }, if b { "]" } else { ")" }),
+                    None => ("", ""),
+                };
                 line = format!(
-                    "{line:w$} optimal {} .. {}",
+                    "{line:w$} optimal {open}{} .. {}{close}",
                     number(lo),
                     number(hi),
                     w = 4 + width + 3 + value_width

@@ -83,3 +83,68 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }
+
+/// `to` as a path relative to the directory `from` (`../demos/clicks.toml`), so that a file
+/// written in `from` can name `to` in a way that survives moving both together. When they
+/// share nothing but the file system's root the absolute path reads better; when either
+/// cannot be resolved, `to` is returned as given.
+pub fn relative_to(from: &Path, to: &Path) -> std::path::PathBuf {
+    let resolve = |p: &Path| {
+        let p = if p.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            p
+        };
+        p.canonicalize().ok()
+    };
+    let (Some(base), Some(target)) = (resolve(from), resolve(to)) else {
+        return to.to_path_buf();
+    };
+    let (a, b): (Vec<_>, Vec<_>) = (base.components().collect(), target.components().collect());
+    let common = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return to.to_path_buf();
+    }
+    if common == 1 && a.len() > 1 {
+        return target;
+    }
+    let mut out = std::path::PathBuf::new();
+    for _ in common..a.len() {
+        out.push("..");
+    }
+    for c in &b[common..] {
+        out.push(c.as_os_str());
+    }
+    out
+}
+
+#[cfg(test)]
+mod relative_tests {
+    use super::relative_to;
+    use std::path::Path;
+
+    #[test]
+    fn paths_relative_to_a_directory() {
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path();
+        std::fs::create_dir_all(root.join("prog")).unwrap();
+        std::fs::create_dir_all(root.join("data/clicks")).unwrap();
+        std::fs::write(root.join("data/clicks/demos.toml"), "").unwrap();
+        assert_eq!(
+            relative_to(&root.join("prog"), &root.join("data/clicks/demos.toml")),
+            Path::new("../data/clicks/demos.toml")
+        );
+        assert_eq!(
+            relative_to(
+                &root.join("data/clicks"),
+                &root.join("data/clicks/demos.toml")
+            ),
+            Path::new("demos.toml")
+        );
+        // Something that does not exist is left as given.
+        assert_eq!(
+            relative_to(root, Path::new("nowhere/x.toml")),
+            Path::new("nowhere/x.toml")
+        );
+    }
+}

@@ -33,6 +33,8 @@ pub struct LearnedValue {
     /// In the canonical unit of the hole's type.
     pub value: f64,
     pub optimal: Option<(f64, f64)>,
+    /// Whether each end of `optimal` belongs to it; `None` when written without brackets.
+    pub optimal_closed: Option<(bool, bool)>,
     /// The `from "…"` of its block: which demonstrations it was learned from.
     pub source: Option<String>,
     pub file: FileId,
@@ -276,6 +278,7 @@ fn attach_learned(
                         .optimal
                         .as_ref()
                         .map(|(lo, hi)| (lo.canonical(), hi.canonical())),
+                    optimal_closed: entry.optimal_closed,
                     source: source.clone(),
                     file: *file,
                     span: entry.span.clone(),

@@ -58,6 +58,38 @@ pub fn overlay(image: &RgbImage, map: &LabelMap, alpha: f32) -> RgbImage {
 /// A `columns`-wide preview of the label map in 24-bit ANSI colour, two pixel rows per
 /// character (upper half block).
 pub fn terminal_preview(map: &LabelMap, columns: usize) -> String {
+    terminal_preview_marked(map, columns, None)
+}
+
+/// Draws a marker on `image` around pixel (`x`, `y`): a white ring with a black rim, so it
+/// shows on any label colour.
+pub fn mark(image: &mut RgbImage, x: u32, y: u32) {
+    let radius = (image.width().max(image.height()) as f32 / 60.0).max(4.0);
+    let (cx, cy) = (x as f32, y as f32);
+    let reach = (radius + 3.0).ceil() as i64;
+    for dy in -reach..=reach {
+        for dx in -reach..=reach {
+            let (px, py) = (x as i64 + dx, y as i64 + dy);
+            if px < 0 || py < 0 || px >= image.width() as i64 || py >= image.height() as i64 {
+                continue;
+            }
+            let d = ((px as f32 - cx).powi(2) + (py as f32 - cy).powi(2)).sqrt();
+            let colour = if (d - radius).abs() <= 1.0 {
+                Some([255, 255, 255])
+            } else if (d - radius).abs() <= 2.2 {
+                Some([0, 0, 0])
+            } else {
+                None
+            };
+            if let Some(c) = colour {
+                image.put_pixel(px as u32, py as u32, image::Rgb(c));
+            }
+        }
+    }
+}
+
+/// [`terminal_preview`] with the cell holding pixel `mark` drawn white.
+pub fn terminal_preview_marked(map: &LabelMap, columns: usize, mark: Option<(u32, u32)>) -> String {
     let columns = columns.clamp(8, 200).min(map.width.max(1));
     let step = map.width as f64 / columns as f64;
     let rows = ((map.height as f64 / step) / 2.0).ceil().max(1.0) as usize;
@@ -78,11 +110,24 @@ pub fn terminal_preview(map: &LabelMap, columns: usize) -> String {
             label_colour(v as usize)
         }
     };
+    let marked = mark.map(|(x, y)| {
+        (
+            ((x as f64 / step) as usize).min(columns - 1),
+            (y as f64 / step) as usize,
+        )
+    });
+    let cell = |c: usize, half_row: usize| -> [u8; 3] {
+        if marked == Some((c, half_row)) {
+            [255, 255, 255]
+        } else {
+            sample(c, half_row)
+        }
+    };
     let mut out = String::new();
     for r in 0..rows {
         for c in 0..columns {
-            let top = sample(c, 2 * r);
-            let bottom = sample(c, 2 * r + 1);
+            let top = cell(c, 2 * r);
+            let bottom = cell(c, 2 * r + 1);
             out.push_str(&format!(
                 "\x1b[38;2;{};{};{}m\x1b[48;2;{};{};{}m▀",
                 top[0], top[1], top[2], bottom[0], bottom[1], bottom[2]

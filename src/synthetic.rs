@@ -3,17 +3,20 @@
 //! the learned thresholds (and the held-out mIOU) with the truth measures the learner end
 //! to end, on masks and on points.
 
-use std::path::Path;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::check::program::Program;
 use crate::demos::{DemoFile, DemoSpec};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::{evaluate, hole_values, LabelMap, NO_LABEL};
+use crate::eval::{evaluate, hole_values, FeatureSource, LabelMap, NO_LABEL};
 use crate::fsutil::write_atomic;
 use crate::ir::lower;
+use crate::learn::SceneProvider;
 use crate::render::{label_png, png_bytes};
 use crate::scene::Scene;
-use crate::scenegen::{generate_to_dir, SceneSpec};
+use crate::scenegen::{generate_to_dir, mix, SceneSpec, SplitMix64};
 
 /// How the person labels a scene: every `stride`-th pixel of a mask, or a few points.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,5 +137,70 @@ pub fn miou(predicted: &[LabelMap], truth: &[LabelMap], labels: usize) -> f64 {
         0.0
     } else {
         ious.iter().sum::<f64>() / ious.len() as f64
+    }
+}
+
+/// Clicks as a person gives them: `per_scene` single pixels on the scene with index
+/// `scene_index` of a sequence. Labels take turns through the sequence (click `j` of scene
+/// `i` asks for label `(i·per_scene + j) mod L`, or the next label the scene has, so both
+/// labels of a two-label preference appear once two scenes are clicked); each pixel is
+/// uniform among the truth's pixels of its label, from a stream seeded by `seed` and the
+/// scene index. Returns `(x, y, label index)`.
+pub fn clicks(
+    truth: &LabelMap,
+    scene_index: usize,
+    per_scene: usize,
+    seed: u64,
+) -> Vec<(u32, u32, usize)> {
+    let labels = truth.labels.len();
+    let mut by_label: Vec<Vec<usize>> = vec![Vec::new(); labels];
+    for (i, &p) in truth.pixels.iter().enumerate() {
+        if (p as usize) < labels {
+            by_label[p as usize].push(i);
+        }
+    }
+    let mut rng = SplitMix64::new(seed ^ mix(scene_index as u64 + 1));
+    let mut out = Vec::with_capacity(per_scene);
+    for j in 0..per_scene {
+        let wanted = (scene_index * per_scene + j) % labels.max(1);
+        let Some(label) = (0..labels)
+            .map(|d| (wanted + d) % labels)
+            .find(|l| !by_label[*l].is_empty())
+        else {
+            break;
+        };
+        let pool = &by_label[label];
+        let i = pool[(rng.next_u64() % pool.len() as u64) as usize];
+        out.push(((i % truth.width) as u32, (i / truth.width) as u32, label));
+    }
+    out
+}
+
+/// Scenes kept in memory and served by path, so that a benchmark or test learning many
+/// times from the same scenes computes each feature field once.
+#[derive(Default)]
+pub struct MemoryScenes {
+    scenes: HashMap<PathBuf, Arc<Scene>>,
+}
+
+impl MemoryScenes {
+    pub fn insert(&mut self, path: impl Into<PathBuf>, scene: Arc<Scene>) {
+        self.scenes.insert(path.into(), scene);
+    }
+
+    pub fn get(&self, path: &Path) -> Option<&Arc<Scene>> {
+        self.scenes.get(path)
+    }
+}
+
+impl SceneProvider for MemoryScenes {
+    fn open(&self, dir: &Path) -> Result<Box<dyn FeatureSource + '_>, Diagnostic> {
+        match self.scenes.get(dir) {
+            Some(scene) => Ok(Box::new(Arc::clone(scene))),
+            None => Err(Diagnostic::error(
+                codes::DEMOS_INVALID,
+                format!("no scene {} in memory", dir.display()),
+            )),
+        }
     }
 }

@@ -134,11 +134,14 @@ fn learned_block(
             None => match &hole.learned {
                 Some(l) => (
                     l.value,
-                    l.optimal.map(|(lo, hi)| Interval {
-                        lo,
-                        hi,
-                        lo_closed: true,
-                        hi_closed: true,
+                    l.optimal.map(|(lo, hi)| {
+                        let (lo_closed, hi_closed) = l.optimal_closed.unwrap_or((true, true));
+                        Interval {
+                            lo,
+                            hi,
+                            lo_closed,
+                            hi_closed,
+                        }
                     }),
                 ),
                 None => continue,
@@ -157,7 +160,13 @@ fn learned_block(
         };
         let mut line = format!("    ?{} = {written}{unit}", hole.name);
         if let Some(i) = interval {
-            line.push_str(&format!(" optimal {} .. {}", number(i.lo), number(i.hi)));
+            line.push_str(&format!(
+                " optimal {}{} .. {}{}",
+                if i.lo_closed { "[" } else { "(" },
+                number(i.lo),
+                number(i.hi),
+                if i.hi_closed { "]" } else { ")" }
+            ));
         }
         lines.push(line);
     }
@@ -213,7 +222,7 @@ mod tests {
         );
         let out = write_back(&c, &values, "demos.toml", "Learned from 3 demonstrations.").unwrap();
         assert!(out.contains("distance_to(car) > ?_1"), "{out}");
-        assert!(out.contains("?_1 = 2.5 m optimal 2 .. 3"), "{out}");
+        assert!(out.contains("?_1 = 2.5 m optimal (2 .. 3]"), "{out}");
         assert!(out.contains("?s  = 1 deg"), "{out}");
         assert!(!out.contains("/// old"), "{out}");
         let again = compile_str("p.syn", &out);

@@ -172,7 +172,10 @@ fn demonstrations_learn_show_and_save() {
     assert!(run(&mut s, "explain 5000 1").contains("outside"));
 
     let outputs = s.execute(":show", &AtomicBool::new(false));
-    let Some(Output::Preview { path, map, summary }) = outputs.first() else {
+    let Some(Output::Preview {
+        path, map, summary, ..
+    }) = outputs.first()
+    else {
         panic!("no preview: {}", outputs[0].render(false));
     };
     assert!(path.exists() && path.starts_with(dir.path()));

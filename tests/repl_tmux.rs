@@ -193,3 +193,58 @@ fn garbage_at_every_prompt_and_still_exits_0() {
     }
     t.expect("EXIT=0", WAIT);
 }
+
+/// `(x, y)` of every "Which label does (X, Y) have?" on the screen, in order.
+fn questions(screen: &str) -> Vec<(u32, u32)> {
+    screen
+        .split("Which label does (")
+        .skip(1)
+        .filter_map(|rest| {
+            let (xy, _) = rest.split_once(')')?;
+            let (x, y) = xy.split_once(", ")?;
+            Some((x.trim().parse().ok()?, y.trim().parse().ok()?))
+        })
+        .collect()
+}
+
+#[test]
+fn ask_proposes_a_pixel_takes_the_answer_and_never_repeats_a_skipped_one() {
+    if !available() {
+        eprintln!("skipping: tmux is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let t = run_script("ask.script", dir.path());
+    let screen = t.screen();
+    let asked = questions(&screen);
+    assert_eq!(asked.len(), 2, "{screen}");
+    assert_ne!(asked[0], asked[1], "a skipped pixel was proposed again");
+    let (x, y) = asked[1];
+    assert!(
+        screen.contains(&format!("ask-4: unsafe at ({x}, {y})")),
+        "the answer is not the demonstration of the pixel asked: {screen}"
+    );
+    // The preview marks the pixel: a white ring around it on the overlay.
+    for (i, (x, y)) in asked.iter().enumerate() {
+        let png = dir.path().join(format!("out/ask-{}.png", i + 1));
+        let img = image::open(&png).unwrap().to_rgb8();
+        let radius = (img.width().max(img.height()) as f32 / 60.0).max(4.0);
+        let ring = |dx: f32, dy: f32| {
+            let (px, py) = ((*x as f32 + dx).round(), (*y as f32 + dy).round());
+            if px < 0.0 || py < 0.0 || px >= img.width() as f32 || py >= img.height() as f32 {
+                return None;
+            }
+            Some(img.get_pixel(px as u32, py as u32).0)
+        };
+        let white = [(radius, 0.0), (-radius, 0.0), (0.0, radius), (0.0, -radius)]
+            .iter()
+            .filter_map(|(dx, dy)| ring(*dx, *dy))
+            .filter(|c| *c == [255, 255, 255])
+            .count();
+        assert!(
+            white >= 2,
+            "{}: no marker ring around ({x}, {y})",
+            png.display()
+        );
+    }
+}

@@ -167,9 +167,10 @@ fn bounds_exclude_the_unconstrained_optimum() {
             (iv.lo, iv.lo_closed, iv.hi, iv.hi_closed),
             (0.0, true, 1.0, false)
         );
-        // The lower end 0 is only a bound, so the rule treats it as open-ended: 1 - margin 1,
-        // clipped to the bound.
-        assert_eq!(s.values[0], 0.0);
+        // The lower end 0 is only a bound: the value leaves the demonstration at 1 by the
+        // margin, but never more than half way to the bound, so it does not collapse onto
+        // it (a threshold sitting on a bound would make its condition vacuous).
+        assert_eq!(s.values[0], 0.5);
     }
 }
 
@@ -304,4 +305,25 @@ fn a_tiny_time_limit_still_answers() {
     };
     let s = solve(&p, Backend::Exact, &zero).unwrap();
     assert!(!s.optimal);
+}
+
+#[test]
+fn a_value_held_at_a_bound_says_what_lies_past_it() {
+    // As above: the bounds [0, 5] keep x below 1, where one constraint holds; past the upper
+    // bound, x > 10 would satisfy the other three.
+    let p = Problem {
+        holes: vec![HoleSpec::bounded("d", 0.0, 5.0)],
+        soft: vec![soft(t(0, Cmp::Gt, 10.0), 3), soft(t(0, Cmp::Lt, 1.0), 1)],
+        hard: vec![],
+    };
+    let s = solve(&p, Backend::Exact, &Limits::default()).unwrap();
+    let (better, gain) =
+        synapse::solve::gain_past_bounds(&p, &s.values, 0, (5.0, f64::INFINITY)).unwrap();
+    assert!(better > 10.0, "{better}");
+    assert_eq!(gain, 2);
+    // Nothing below the lower bound 0 helps.
+    assert_eq!(
+        synapse::solve::gain_past_bounds(&p, &s.values, 0, (f64::NEG_INFINITY, 0.0)),
+        None
+    );
 }

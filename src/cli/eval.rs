@@ -1,30 +1,49 @@
 //! `synapse eval PROGRAM --demos FILE [--format json]`: how a complete program does on
-//! demonstrations. Accuracy counts demonstrations whose every labelled pixel gets its
-//! label; for labelled pixels, IoU per label and their mean (mIOU) pooled over the whole
-//! set, unlabelled pixels ignored (the paper's CONTINGENCY metric).
+//! demonstrations.
+//!
+//! Every labelled location counts: a feature-vector demonstration is one, a point or mask
+//! demonstration one per labelled pixel. Reported: pixel accuracy (locations given their
+//! label, of all labelled locations), demonstrations whose every location is right, IoU
+//! per label and their mean (mIOU) pooled over the whole set, unlabelled pixels ignored
+//! (the paper's CONTINGENCY metric), and for each wrong demonstration what was expected
+//! and what the program said instead.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use serde_json::json;
 
 use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
-use crate::demos::{self, DemoKind};
+use crate::demos::{self, Demo, DemoKind, FeatureVector};
 use crate::diagnostics::Diagnostic;
-use crate::eval::evaluate;
-use crate::ir::lower;
+use crate::eval::{evaluate, NO_LABEL};
+use crate::ir::{lower, Lowered};
 use crate::learn::{evaluate_demos, pick_preference};
+use crate::partial::PartialEvaluator;
 
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
+    /// A learned program (every hole it uses has a value).
     pub program: PathBuf,
+    /// Demonstrations file (TOML, see the README).
     #[arg(long, value_name = "FILE")]
     pub demos: PathBuf,
+    /// Which preference, when the program has several.
     #[arg(long)]
     pub preference: Option<String>,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,
     #[command(flatten)]
     pub lib: LibraryArgs,
+}
+
+/// One demonstration's locations: how many, how many right, and the wrong ones by
+/// (expected, got).
+struct Scored {
+    id: String,
+    total: usize,
+    right: usize,
+    wrong: BTreeMap<(String, String), usize>,
 }
 
 pub fn run(args: EvalArgs) -> i32 {
@@ -53,15 +72,10 @@ pub fn run(args: EvalArgs) -> i32 {
         Err(d) => return fail(d),
     };
     let scenes = super::scenes::SceneDirs::new(program);
-    let outcomes = match evaluate_demos(program, pref, &demos, &scenes) {
-        Ok(o) => o,
-        Err(d) => return fail(d),
-    };
-    // Pooled confusion counts over every labelled pixel of every pixel demonstration.
-    let k = labels.len();
-    let mut inter = vec![0usize; k];
-    let mut union = vec![0usize; k];
-    let mut any_pixels = false;
+    // Checks every hole has a value and every demonstration fits its scene.
+    if let Err(d) = evaluate_demos(program, pref, &demos, &scenes) {
+        return fail(d);
+    }
     let lowered = match lower(program, pref) {
         Ok(l) => l,
         Err(d) => return fail(d),
@@ -72,34 +86,48 @@ pub fn run(args: EvalArgs) -> i32 {
         .iter()
         .map(|h| h.learned.as_ref().map(|l| l.value))
         .collect();
+    let mut scored = Vec::with_capacity(demos.len());
+    let k = labels.len();
+    let (mut inter, mut union) = (vec![0usize; k], vec![0usize; k]);
+    let mut any_pixels = false;
     for demo in &demos {
-        let DemoKind::Pixels { scene, pixels, .. } = &demo.kind else {
-            continue;
-        };
-        any_pixels = true;
-        let scene = match scenes.load(scene) {
-            Ok(s) => s,
+        let predicted = match predictions(demo, program, &lowered, &scenes, &values) {
+            Ok(p) => p,
             Err(d) => return fail(d),
         };
-        let map = match evaluate(&lowered, scene.as_ref(), &values) {
-            Ok(m) => m,
-            Err(d) => return fail(d),
+        let mut s = Scored {
+            id: demo.id.clone(),
+            total: 0,
+            right: 0,
+            wrong: BTreeMap::new(),
         };
-        for (x, y, label) in pixels {
-            let truth = labels.iter().position(|l| l == label).unwrap_or(0);
-            let predicted = map
-                .pixels
-                .get(*y as usize * map.width + *x as usize)
-                .copied()
-                .unwrap_or(255) as usize;
-            for (l, (i, u)) in inter.iter_mut().zip(union.iter_mut()).enumerate() {
-                let (t, p) = (truth == l, predicted == l);
-                *i += (t && p) as usize;
-                *u += (t || p) as usize;
+        for (expected, got) in predicted {
+            s.total += 1;
+            let e = labels.iter().position(|l| *l == expected);
+            let g = (got != NO_LABEL).then_some(got as usize);
+            if matches!(demo.kind, DemoKind::Pixels { .. }) {
+                any_pixels = true;
+                for l in 0..k {
+                    let (t, p) = (e == Some(l), g == Some(l));
+                    inter[l] += (t && p) as usize;
+                    union[l] += (t || p) as usize;
+                }
+            }
+            if e == g {
+                s.right += 1;
+            } else {
+                let got = g
+                    .and_then(|g| labels.get(g).cloned())
+                    .unwrap_or_else(|| "no label".to_string());
+                *s.wrong.entry((expected, got)).or_default() += 1;
             }
         }
+        scored.push(s);
     }
-    let right = outcomes.iter().filter(|o| o.satisfied()).count();
+    let correct = scored.iter().filter(|s| s.right == s.total).count();
+    let locations: usize = scored.iter().map(|s| s.total).sum();
+    let right: usize = scored.iter().map(|s| s.right).sum();
+    let accuracy = right as f64 / locations.max(1) as f64;
     let iou: Vec<Option<f64>> = inter
         .iter()
         .zip(&union)
@@ -114,11 +142,24 @@ pub fn run(args: EvalArgs) -> i32 {
                 .zip(&iou)
                 .map(|(l, v)| (l.clone(), json!(v)))
                 .collect();
+            let wrong: Vec<serde_json::Value> = scored
+                .iter()
+                .filter(|s| s.right < s.total)
+                .map(|s| {
+                    json!({
+                        "id": s.id,
+                        "locations": s.total,
+                        "wrong": s.total - s.right,
+                        "mistakes": s.wrong.iter().map(|((e, g), n)| json!({"expected": e, "got": g, "count": n})).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
             let v = json!({
-                "correct": right,
-                "total": outcomes.len(),
-                "accuracy": right as f64 / outcomes.len().max(1) as f64,
-                "wrong": outcomes.iter().filter(|o| !o.satisfied()).map(|o| &o.id).collect::<Vec<_>>(),
+                "correct": correct,
+                "total": scored.len(),
+                "accuracy": accuracy,
+                "locations": {"correct": right, "total": locations},
+                "wrong": wrong,
                 "iou": if any_pixels { json!(per) } else { serde_json::Value::Null },
                 "miou": if any_pixels { json!(miou) } else { serde_json::Value::Null },
             });
@@ -126,16 +167,24 @@ pub fn run(args: EvalArgs) -> i32 {
         }
         OutputFormat::Text => {
             println!(
-                "{right} of {} demonstrations labelled correctly ({:.1}%)",
-                outcomes.len(),
-                100.0 * right as f64 / outcomes.len().max(1) as f64
+                "accuracy {:.1}%: {right} of {locations} labelled locations get their label; \
+                 {correct} of {} demonstrations are right everywhere",
+                100.0 * accuracy,
+                scored.len()
             );
-            for o in outcomes.iter().filter(|o| !o.satisfied()) {
-                println!(
-                    "  wrong: {} (labelled {})",
-                    o.id,
-                    o.label.as_deref().unwrap_or("mixed")
-                );
+            for s in scored.iter().filter(|s| s.right < s.total) {
+                let mistakes: Vec<String> = s
+                    .wrong
+                    .iter()
+                    .map(|((e, g), n)| {
+                        if s.total == 1 {
+                            format!("expected {e}, got {g}")
+                        } else {
+                            format!("expected {e}, got {g} at {n} of {} pixels", s.total)
+                        }
+                    })
+                    .collect();
+                println!("  wrong: {}: {}", s.id, mistakes.join("; "));
             }
             if any_pixels {
                 for (l, v) in labels.iter().zip(&iou) {
@@ -151,4 +200,55 @@ pub fn run(args: EvalArgs) -> i32 {
         }
     }
     EXIT_OK
+}
+
+/// (expected label, predicted label index or [`NO_LABEL`]) for each labelled location.
+fn predictions(
+    demo: &Demo,
+    program: &crate::check::program::Program,
+    lowered: &Lowered,
+    scenes: &super::scenes::SceneDirs,
+    values: &[Option<f64>],
+) -> Result<Vec<(String, u8)>, Diagnostic> {
+    match &demo.kind {
+        DemoKind::Features { label, features } => {
+            // Decided as learning decides it (feature vectors in full precision): the
+            // label whose residual formula holds at the learned values.
+            let source = FeatureVector {
+                id: &demo.id,
+                features,
+                domain: &program.domain,
+            };
+            let holes = lowered.holes();
+            let at: Vec<f64> = holes
+                .iter()
+                .map(|h| values.get(*h).copied().flatten().unwrap_or(f64::NAN))
+                .collect();
+            let evaluator = PartialEvaluator::new(lowered, &holes);
+            let fields = evaluator.fields(&source)?;
+            let mut got = NO_LABEL;
+            for l in 0..lowered.labels.len() {
+                if evaluator.residual(&fields, 0, l)?.eval(&at) {
+                    got = l as u8;
+                    break;
+                }
+            }
+            Ok(vec![(label.clone(), got)])
+        }
+        DemoKind::Pixels { scene, pixels, .. } => {
+            let scene = scenes.load(scene)?;
+            let map = evaluate(lowered, scene.as_ref(), values)?;
+            Ok(pixels
+                .iter()
+                .map(|(x, y, label)| {
+                    let got = map
+                        .pixels
+                        .get(*y as usize * map.width + *x as usize)
+                        .copied()
+                        .unwrap_or(NO_LABEL);
+                    (label.clone(), got)
+                })
+                .collect())
+        }
+    }
 }

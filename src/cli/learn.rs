@@ -8,7 +8,7 @@ use serde_json::json;
 use super::{report, LibraryArgs, OutputFormat};
 use super::{EXIT_INPUT_ERROR, EXIT_OK, EXIT_USAGE};
 use crate::demos;
-use crate::diagnostics::{codes, Diagnostic};
+use crate::diagnostics::Diagnostic;
 use crate::fsutil::write_atomic;
 use crate::learn::{learn, pick_preference, LearnOptions, LearnResult};
 use crate::solve::{Backend, Interval, Limits};
@@ -107,35 +107,7 @@ pub fn run(args: LearnArgs) -> i32 {
         Ok(r) => r,
         Err(d) => return fail(d),
     };
-    let mut warnings = Vec::new();
-    if !result.solution.optimal {
-        warnings.push(
-            Diagnostic::warning(
-                codes::SOLVER_TIMEOUT,
-                format!("the solver stopped at its time limit ({} s); this is the best program found so far", args.time_limit),
-            )
-            .with_hint("raise --time-limit for a proven optimum"),
-        );
-    }
-    let missed: Vec<&str> = result
-        .demos
-        .iter()
-        .filter(|d| !d.satisfied())
-        .map(|d| d.id.as_str())
-        .collect();
-    if !missed.is_empty() {
-        warnings.push(
-            Diagnostic::warning(
-                codes::UNSATISFIED_DEMOS,
-                format!(
-                    "no values of the holes satisfy every demonstration; the learned program misses {}: {}",
-                    missed.len(),
-                    missed.join(", ")
-                ),
-            )
-            .with_hint("`synapse explain PROGRAM --demos FILE` says why, demonstration by demonstration"),
-        );
-    }
+    let warnings = crate::learn::warnings(&result, args.time_limit);
     let values = result.new_values();
     let summary = format!(
         "Learned by `synapse learn` from {} demonstrations ({} satisfied, {} of {} labelled pixels).",
@@ -144,15 +116,23 @@ pub fn run(args: LearnArgs) -> i32 {
         result.satisfied_pixels(),
         result.labelled_pixels
     );
-    let source = args.demos.display().to_string();
-    let text = match write_back(&compiled, &values, &source, &summary) {
-        Ok(t) => t,
-        Err(d) => return fail(d),
-    };
     let target = if args.write {
         Some(program_path.clone())
     } else {
         args.output.clone()
+    };
+    // `learned from` names the demonstrations relative to the program it is written into,
+    // so the pair can move together (to the working directory when printed).
+    let home = target
+        .as_deref()
+        .and_then(|t| t.parent())
+        .unwrap_or(std::path::Path::new("."));
+    let source = crate::fsutil::relative_to(home, &args.demos)
+        .display()
+        .to_string();
+    let text = match write_back(&compiled, &values, &source, &summary) {
+        Ok(t) => t,
+        Err(d) => return fail(d),
     };
     if let Some(path) = &target {
         if let Err(e) = write_atomic(path, text.as_bytes()) {
@@ -160,11 +140,14 @@ pub fn run(args: LearnArgs) -> i32 {
         }
     }
     match args.format {
-        OutputFormat::Json => println!(
-            "{}",
-            serde_json::to_string_pretty(&to_json(&result, target.is_none().then_some(&text)))
-                .unwrap_or_default()
-        ),
+        OutputFormat::Json => {
+            let mut v = to_json(&result, target.is_none().then_some(&text));
+            v["warnings"] = json!(warnings
+                .iter()
+                .map(|d| d.to_json(&compiled.sources))
+                .collect::<Vec<_>>());
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        }
         OutputFormat::Text => {
             print_text(&result);
             if target.is_none() {
@@ -172,7 +155,7 @@ pub fn run(args: LearnArgs) -> i32 {
             }
         }
     }
-    if !warnings.is_empty() {
+    if !warnings.is_empty() && args.format == OutputFormat::Text {
         report(&compiled.sources, &warnings, OutputFormat::Text);
     }
     let _ = EXIT_USAGE;

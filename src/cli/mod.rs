@@ -12,6 +12,7 @@ mod import_ssr;
 mod learn;
 mod lsp;
 mod perceive;
+mod query;
 mod repl;
 mod run;
 mod scenes;
@@ -56,6 +57,8 @@ pub enum Command {
     Explain(explain::ExplainArgs),
     /// Accuracy (and IoU / mIOU on labelled pixels) of a learned program on demonstrations.
     Eval(eval::EvalArgs),
+    /// The pixels whose label the demonstrations leave most uncertain: what to label next.
+    Query(query::QueryArgs),
     /// Merge a sentence ("safe since it is on a sidewalk") into a program's sketch.
     Sketch(sketch::SketchArgs),
     /// Convert the paper's SSR demonstration files into a demonstrations file.
@@ -98,6 +101,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Query(args) => query::run(args),
         Command::Explain(args) => explain::run(args),
         Command::ImportSsr(args) => import_ssr::run(args),
         Command::Lsp(args) => lsp::run(args),

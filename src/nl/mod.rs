@@ -28,6 +28,7 @@ mod llm;
 mod measure;
 mod normalize;
 mod prelude;
+mod quantity;
 mod rule;
 mod scan;
 mod segment;
@@ -38,6 +39,7 @@ pub use error::NlError;
 pub use llm::{system_prompt, validate_answer, LlmConfig, LlmParser};
 pub use normalize::tokenize;
 pub use prelude::{contingency_vocabulary, prelude_concepts};
+pub use quantity::{quantities, Quantity, QuantityUnit};
 pub use rule::RuleParser;
 pub use types::{ConceptInfo, LitArg, Literal, ParamKind, Parse, Vocabulary};
 

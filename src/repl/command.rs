@@ -34,6 +34,8 @@ pub enum Command {
     Says(String),
     Preference(Option<String>),
     Learn,
+    /// `:ask`: propose the most informative pixel of the scene and wait for its label.
+    Ask,
     ExplainPixel {
         x: u32,
         y: u32,
@@ -52,7 +54,7 @@ pub enum Command {
 /// Every command name, for `:help` and completion.
 pub const COMMANDS: &[&str] = &[
     ":help", ":load", ":scene", ":demos", ":demo", ":type", ":show", ":save", ":program", ":pref",
-    ":learn", ":explain", ":quit", ":quit!",
+    ":learn", ":ask", ":explain", ":quit", ":quit!",
 ];
 
 pub fn parse(input: &str) -> Command {
@@ -88,6 +90,7 @@ pub fn parse(input: &str) -> Command {
         },
         ":pref" => Command::Preference((!rest.is_empty()).then(|| rest.to_string())),
         ":learn" | "learn" => no_arg(rest, "learn", Command::Learn),
+        ":ask" | "ask" => no_arg(rest, ":ask", Command::Ask),
         ":explain" | "explain" => parse_explain(rest),
         ":quit" | ":q" | ":exit" => no_arg(rest, ":quit", Command::Quit { force: false }),
         ":quit!" | ":q!" => no_arg(rest, ":quit!", Command::Quit { force: true }),

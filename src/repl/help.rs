@@ -12,6 +12,7 @@ pub const ENTRIES: &[(&str, &str, &str)] = &[
     (":says", ":says \"SENTENCE\"", "Merge an explanation (\"safe since it is on a sidewalk\") into the sketch: new conditions and holes to learn."),
     (":pref", ":pref [NAME]", "Choose which preference `at`, learn, explain and :show use (without NAME: show the choice)."),
     (":learn", "learn", "Learn the holes from the demonstrations (MaxSMT). Ctrl-C cancels and keeps the previous program."),
+    (":ask", ":ask", "Propose the pixel of the current scene whose label the demonstrations leave most uncertain, marked on the preview; answer with its label (or `skip`), and the program is learned again and the change reported."),
     (":explain", "explain X Y | explain demos", "Say why pixel (X, Y) gets its label, or how the program does on each demonstration."),
     (":show", ":show", "Label the current scene: write the overlay PNG, print its path and a small coloured preview."),
     (":program", ":program", "Print the session's program text."),

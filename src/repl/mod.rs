@@ -8,6 +8,7 @@
 //! splices definitions into the program text, [`says`] merges a sentence into the sketch,
 //! [`learn_job`] learns on a worker thread.
 
+mod ask;
 pub mod command;
 pub mod complete;
 pub mod demo_file;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use crate::diagnostics::{render_terminal, Diagnostic};
 use crate::eval::LabelMap;
-use crate::render::terminal_preview;
+use crate::render::terminal_preview_marked;
 use crate::source::SourceMap;
 
 /// Diagnostics and the sources their labels point into.
@@ -54,6 +54,8 @@ pub enum Output {
         path: PathBuf,
         summary: String,
         map: LabelMap,
+        /// A pixel to point at (`:ask`), drawn white in the preview.
+        mark: Option<(u32, u32)>,
     },
     Quit,
 }
@@ -65,10 +67,15 @@ impl Output {
             Output::Text(t) => with_newline(t.clone()),
             Output::Error(m) => with_newline(format!("error: {m}")),
             Output::Diagnostics(r) => render_terminal(&r.sources, &r.diagnostics, color),
-            Output::Preview { path, summary, map } => {
+            Output::Preview {
+                path,
+                summary,
+                map,
+                mark,
+            } => {
                 let mut out = format!("{summary}\noverlay: {}\n", path.display());
                 if color {
-                    out.push_str(&terminal_preview(map, PREVIEW_COLUMNS));
+                    out.push_str(&terminal_preview_marked(map, PREVIEW_COLUMNS, *mark));
                 } else {
                     out.push_str(
                         "(no colour preview: NO_COLOR is set or output is not a terminal)\n",

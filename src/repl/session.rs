@@ -61,20 +61,24 @@ impl Default for SessionOptions {
 }
 
 pub struct Session {
-    options: SessionOptions,
+    pub(super) options: SessionOptions,
     text: String,
     /// The file the program was loaded from (and `:save` writes by default).
     path: Option<PathBuf>,
-    compiled: Compiled,
+    pub(super) compiled: Compiled,
     dirty: bool,
     scene_dir: Option<PathBuf>,
     scene: Option<Arc<Scene>>,
-    scenes: SceneDirs,
-    demos: Vec<Demo>,
+    pub(super) scenes: SceneDirs,
+    pub(super) demos: Vec<Demo>,
     preference: Option<String>,
-    shows: usize,
+    pub(super) shows: usize,
     /// `:quit` was refused because of unsaved changes; a second one leaves.
     quit_warned: bool,
+    /// The question `:ask` is waiting for an answer to.
+    pub(super) asked: Option<super::ask::Question>,
+    /// Pixels the person chose not to answer (`skip`): never asked again.
+    pub(super) skipped: Vec<(PathBuf, u32, u32)>,
 }
 
 impl Session {
@@ -100,6 +104,8 @@ impl Session {
             preference: None,
             shows: 0,
             quit_warned: false,
+            asked: None,
+            skipped: Vec::new(),
         }
     }
 
@@ -122,6 +128,25 @@ impl Session {
     /// Runs one entry of input. Never panics on any input; `cancel` (set from another
     /// thread or a signal handler) stops a running `learn`.
     pub fn execute(&mut self, input: &str, cancel: &AtomicBool) -> Vec<Output> {
+        let mut before = Vec::new();
+        if self.asked.is_some() {
+            match self.answer(input, cancel) {
+                super::ask::Answer::Taken(out) => return out,
+                super::ask::Answer::Dropped(note) => before.push(note),
+            }
+        }
+        let mut out = self.run_command(input, cancel);
+        before.append(&mut out);
+        before
+    }
+
+    /// Whether `:ask` is waiting for the label of a pixel (the front end shows another
+    /// prompt then).
+    pub fn is_asking(&self) -> bool {
+        self.asked.is_some()
+    }
+
+    fn run_command(&mut self, input: &str, cancel: &AtomicBool) -> Vec<Output> {
         let parsed = command::parse(input);
         if !matches!(parsed, Command::Quit { .. } | Command::Nothing) {
             self.quit_warned = false;
@@ -150,6 +175,7 @@ impl Session {
             Command::Says(sentence) => self.says(&sentence),
             Command::Preference(name) => self.choose_preference(name),
             Command::Learn => self.learn(cancel),
+            Command::Ask => self.ask(cancel),
             Command::ExplainPixel { x, y } => self.explain_pixel(x, y),
             Command::ExplainDemos => self.explain_demos(),
             Command::Show => self.show(),
@@ -218,7 +244,7 @@ impl Session {
         out
     }
 
-    fn reported(&self, diagnostics: Vec<Diagnostic>) -> Reported {
+    pub(super) fn reported(&self, diagnostics: Vec<Diagnostic>) -> Reported {
         Reported::new(self.compiled.sources.clone(), diagnostics)
     }
 
@@ -388,7 +414,7 @@ impl Session {
         Ok(())
     }
 
-    fn pref(&self) -> Result<usize, Reported> {
+    pub(super) fn pref(&self) -> Result<usize, Reported> {
         self.checked_program()?;
         pick_preference(&self.compiled.checked.program, self.preference.as_deref()).map_err(|d| {
             let d = if self.compiled.checked.program.preferences.len() > 1 {
@@ -479,7 +505,7 @@ impl Session {
         ))])
     }
 
-    fn scene(&self) -> Result<(PathBuf, Arc<Scene>), Reported> {
+    pub(super) fn scene(&self) -> Result<(PathBuf, Arc<Scene>), Reported> {
         match (&self.scene_dir, &self.scene) {
             (Some(dir), Some(scene)) => Ok((dir.clone(), scene.clone())),
             (Some(dir), None) => Err(Diagnostic::error(
@@ -581,6 +607,7 @@ impl Session {
             .map(|(l, s)| format!("{l} {:.1}%", 100.0 * s))
             .collect();
         Ok(vec![Output::Preview {
+            mark: None,
             path,
             summary: format!(
                 "`{}` on {}: {}",
@@ -594,7 +621,7 @@ impl Session {
 
     // ------------------------------------------------------------------ demonstrations
 
-    fn labels(&self) -> Result<Vec<String>, Reported> {
+    pub(super) fn labels(&self) -> Result<Vec<String>, Reported> {
         let pref = self.pref()?;
         Ok(self.compiled.checked.program.preferences[pref]
             .labels
@@ -703,6 +730,23 @@ impl Session {
     // ------------------------------------------------------------------ learning
 
     fn learn(&mut self, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
+        let Some(result) = self.run_learning(cancel)? else {
+            return Ok(vec![Output::Text(
+                "learning cancelled; the program is unchanged".into(),
+            )]);
+        };
+        let mut out = vec![Output::Text(learn_summary(&result))];
+        out.extend(self.learn_warnings(&result));
+        out.extend(self.adopt(&result)?);
+        Ok(out)
+    }
+
+    /// Learns the preference from the session's demonstrations (in a worker, so Ctrl-C
+    /// cancels: then `None`). The program is not changed; see [`Session::adopt`].
+    pub(super) fn run_learning(
+        &self,
+        cancel: &AtomicBool,
+    ) -> Result<Option<LearnResult>, Reported> {
         let pref = self.pref()?;
         if self.demos.is_empty() {
             return Err(Diagnostic::error(
@@ -727,14 +771,21 @@ impl Session {
             options,
             cancel,
         );
-        let result = match end {
-            LearnEnd::Cancelled => {
-                return Ok(vec![Output::Text(
-                    "learning cancelled; the program is unchanged".into(),
-                )])
-            }
-            LearnEnd::Done(r) => (*r).map_err(|d| self.reported(vec![d]))?,
-        };
+        match end {
+            LearnEnd::Cancelled => Ok(None),
+            LearnEnd::Done(r) => (*r).map(Some).map_err(|d| self.reported(vec![d])),
+        }
+    }
+
+    /// Learning's warnings (conflicting demonstrations, values at a bound, …), if any.
+    pub(super) fn learn_warnings(&self, result: &LearnResult) -> Option<Output> {
+        let warnings = crate::learn::warnings(result, self.options.time_limit.as_secs_f64());
+        (!warnings.is_empty())
+            .then(|| Output::Diagnostics(Reported::new(self.compiled.sources.clone(), warnings)))
+    }
+
+    /// Writes learned values into the session's program.
+    pub(super) fn adopt(&mut self, result: &LearnResult) -> Result<Vec<Output>, Reported> {
         let values = result.new_values();
         let summary = format!(
             "Learned in the REPL from {} demonstrations ({} satisfied).",
@@ -743,8 +794,7 @@ impl Session {
         );
         let text = write_back(&self.compiled, &values, "repl", &summary)
             .map_err(|d| self.reported(vec![d]))?;
-        let mut out = vec![Output::Text(learn_summary(&result))];
-        out.extend(self.set_text(text));
+        let out = self.set_text(text);
         self.dirty = true;
         Ok(out)
     }

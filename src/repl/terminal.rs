@@ -201,7 +201,13 @@ pub fn run(start: StartOptions) -> i32 {
     // terminal that keeps failing ends the session.
     let mut failures = 0;
     loop {
-        let line = match editor.readline("synapse> ") {
+        // While `:ask` waits for a label the prompt says so.
+        let prompt = if session.is_asking() {
+            "answer> "
+        } else {
+            "synapse> "
+        };
+        let line = match editor.readline(prompt) {
             Ok(line) => {
                 failures = 0;
                 line

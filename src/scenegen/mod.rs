@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 pub use layout::{mark, terrain, Class};
-pub use rng::SplitMix64;
+pub use rng::{mix, SplitMix64};
 
 use crate::scene::{Camera, Intrinsics, Pose, Scene, SceneError, SceneParts, IN_MEMORY};
 

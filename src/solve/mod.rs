@@ -36,6 +36,8 @@ mod exact;
 mod fast_hash;
 mod grid;
 mod merge;
+mod posterior;
+mod prefer;
 mod problem;
 mod profile;
 mod segments;
@@ -49,8 +51,10 @@ use std::time::Instant;
 pub use error::SolveError;
 pub(crate) use fast_hash::FastMap;
 pub use merge::{merge, Merger};
+pub use posterior::{Prior, Segment};
 pub use problem::{
     Atom, Backend, Cmp, Formula, HoleSpec, Interval, Limits, Problem, Soft, Solution, Stats,
+    ValueEvidence,
 };
 
 use grid::Compiled;
@@ -61,22 +65,84 @@ const POLISH_GRACE: std::time::Duration = std::time::Duration::from_millis(200);
 
 /// Solves `problem` with `backend` within `limits` (see the module docs).
 pub fn solve(problem: &Problem, backend: Backend, limits: &Limits) -> Result<Solution, SolveError> {
+    solve_guided(problem, backend, limits, &mut |_: &[f64]| Vec::new())
+}
+
+/// Rounds of asking the guide for evidence: the evidence for one hole depends on where
+/// the others are, so it is asked again once the values have moved.
+const GUIDE_ROUNDS: usize = 2;
+
+/// Like [`solve`], but the values are chosen inside their optimal intervals with the
+/// evidence `guide` returns for the values placed so far (one [`ValueEvidence`] per hole,
+/// or none). The objective, the intervals' optimality and every invariant of [`solve`]
+/// are unchanged: evidence only moves a value within what the constraints leave optimal.
+pub fn solve_guided(
+    problem: &Problem,
+    backend: Backend,
+    limits: &Limits,
+    guide: &mut dyn FnMut(&[f64]) -> Vec<ValueEvidence>,
+) -> Result<Solution, SolveError> {
     let started = Instant::now();
     let deadline = started + limits.time;
     grid::validate(problem)?;
     let mut solution = match backend {
-        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, deadline)?,
+        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, deadline, guide)?,
         Backend::Auto => match Compiled::new(problem) {
-            Ok(compiled) => solve_exact(compiled, problem, deadline)?,
+            Ok(compiled) => solve_exact(compiled, problem, deadline, guide)?,
             Err(SolveError::UnsupportedShape(_)) => {
-                solve_with_z3(problem, deadline, limits.memory_mb)?
+                solve_with_z3(problem, deadline, limits.memory_mb, guide)?
             }
             Err(e) => return Err(e),
         },
-        Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb)?,
+        Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb, guide)?,
     };
     solution.stats.elapsed = started.elapsed();
     Ok(solution)
+}
+
+/// What a hole held at one of its bounds would gain past it: moving hole `h` anywhere in
+/// `relaxed` outside its own bounds, the other holes at `values`, the best value found and
+/// the extra soft weight it satisfies. `None` when nothing past the bounds does better (or
+/// the problem's shape has no grid: atoms over several holes).
+pub fn gain_past_bounds(
+    problem: &Problem,
+    values: &[f64],
+    h: usize,
+    relaxed: (f64, f64),
+) -> Option<(f64, u64)> {
+    let spec = problem.holes.get(h)?;
+    let (lo, hi) = (spec.lo, spec.hi);
+    let mut wider = problem.clone();
+    wider.holes[h].lo = relaxed.0.min(lo);
+    wider.holes[h].hi = relaxed.1.max(hi);
+    let c = Compiled::new(&wider).ok()?;
+    let point: Vec<u32> = values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| c.cell_of(i, *v).clamp(c.bounds[i].0, c.bounds[i].1))
+        .collect();
+    let (blo, _) = c.bounds[h];
+    let prof = profile::profile(&c, h, &point);
+    let here = prof[(point[h] - blo) as usize];
+    let mut best: Option<(f64, profile::Key)> = None;
+    for (i, key) in prof.iter().enumerate() {
+        let cell = blo + i as u32;
+        let v = values::representative(&c.consts[h], cell);
+        let iv = values::interval(&c.consts[h], cell, cell);
+        // Only cells wholly outside the original bounds count.
+        let outside = iv.hi < lo
+            || iv.lo > hi
+            || (iv.hi == lo && !iv.hi_closed)
+            || (iv.lo == hi && !iv.lo_closed);
+        if outside && *key > here && best.is_none_or(|(_, k)| *key > k) {
+            best = Some((v.clamp(iv.lo, iv.hi), *key));
+        }
+    }
+    let (v, key) = best?;
+    Some((
+        v,
+        profile::soft_part(key).saturating_sub(profile::soft_part(here)),
+    ))
 }
 
 /// Whether the exact solver handles `problem` (every atom mentions at most one hole).
@@ -84,10 +150,13 @@ pub fn exact_supports(problem: &Problem) -> bool {
     grid::unsupported_shape(problem).is_none()
 }
 
+type Guide<'a> = &'a mut dyn FnMut(&[f64]) -> Vec<ValueEvidence>;
+
 fn solve_exact(
     compiled: Compiled,
     problem: &Problem,
     deadline: Instant,
+    guide: Guide,
 ) -> Result<Solution, SolveError> {
     let outcome = exact::search(&compiled, deadline);
     if outcome.point.is_none() && outcome.optimal {
@@ -100,21 +169,20 @@ fn solve_exact(
         nodes: outcome.nodes,
         ..Stats::default()
     };
-    Ok(finish(
-        problem,
-        &compiled,
+    let found = Found {
         point,
-        outcome.optimal,
-        Backend::Exact,
+        optimal: outcome.optimal,
+        backend: Backend::Exact,
         stats,
-        deadline,
-    ))
+    };
+    Ok(finish(problem, &compiled, found, deadline, guide))
 }
 
 fn solve_with_z3(
     problem: &Problem,
     deadline: Instant,
     memory_mb: u64,
+    guide: Guide,
 ) -> Result<Solution, SolveError> {
     let compiled = if exact_supports(problem) {
         Some(Compiled::new(problem)?)
@@ -137,29 +205,25 @@ fn solve_with_z3(
             } else {
                 profile::ascend(c, cells, 2, deadline + POLISH_GRACE)
             };
-            Ok(finish(
-                problem,
-                c,
+            let found = Found {
                 point,
-                answer.optimal,
-                Backend::Z3,
+                optimal: answer.optimal,
+                backend: Backend::Z3,
                 stats,
-                deadline,
-            ))
+            };
+            Ok(finish(problem, c, found, deadline, guide))
         }
         (Some(c), None, _) => {
             // No model before the limit: fall back to the exact solver's seed.
             let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
             let point = profile::ascend(c, start, 2, deadline + POLISH_GRACE);
-            Ok(finish(
-                problem,
-                c,
+            let found = Found {
                 point,
-                false,
-                Backend::Z3,
-                stats_of(c),
-                deadline,
-            ))
+                optimal: false,
+                backend: Backend::Z3,
+                stats: stats_of(c),
+            };
+            Ok(finish(problem, c, found, deadline, guide))
         }
         (None, _, values) => {
             let stats = Stats {
@@ -210,19 +274,43 @@ fn degenerate_intervals(values: &[f64]) -> Vec<Interval> {
         .collect()
 }
 
-fn finish(
-    problem: &Problem,
-    c: &Compiled,
+/// What a backend found on the grid, before values are placed.
+struct Found {
     point: Vec<u32>,
     optimal: bool,
     backend: Backend,
     stats: Stats,
+}
+
+fn finish(
+    problem: &Problem,
+    c: &Compiled,
+    found: Found,
     deadline: Instant,
+    guide: Guide,
 ) -> Solution {
-    let placed = values::place(c, point, deadline + POLISH_GRACE);
+    let Found {
+        point,
+        optimal,
+        backend,
+        stats,
+    } = found;
+    let grace = deadline + POLISH_GRACE;
+    let mut placed = values::place(c, point, &[], grace);
+    for _ in 0..GUIDE_ROUNDS {
+        let evidence = guide(&placed.values);
+        if evidence.is_empty() {
+            break;
+        }
+        let scores = prefer::cell_scores(c, &evidence);
+        let point = prefer::search(c, placed.point, &scores, grace);
+        placed = values::place(c, point, &evidence, grace);
+    }
     let intervals = placed.intervals;
+    let posteriors = placed.posteriors;
     let mut s = report_values(problem, placed.values, |_| Vec::new(), optimal, stats);
     s.intervals = intervals;
+    s.posteriors = posteriors;
     s.backend = backend;
     s
 }
@@ -243,6 +331,7 @@ fn report_values(
     let hard_satisfied = in_bounds && problem.hard.iter().all(|f| f.eval(&values));
     Solution {
         intervals: intervals(&values),
+        posteriors: vec![Vec::new(); values.len()],
         values,
         satisfied_weight,
         total_weight: problem.total_weight(),

@@ -35,6 +35,36 @@ impl HoleSpec {
     }
 }
 
+/// What is known about a hole besides the constraints. It never changes the objective: it
+/// only chooses a hole's value inside the interval the constraints leave optimal (see
+/// `solve::values`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ValueEvidence {
+    /// Values of the hole at which some unlabelled pixel of a demonstrated scene changes
+    /// label (the other holes where they are), each with the number of pixels it stands
+    /// for; sorted by value.
+    pub breakpoints: Vec<(f64, f64)>,
+    /// How well each value explains the demonstrations' clicks, as a log-likelihood per
+    /// segment of the hole's axis: entry `i` holds below breakpoint `i` (and above the one
+    /// before), the last entry above the last breakpoint. Empty when there are no clicks.
+    pub log_likelihood: Vec<f64>,
+    /// Values the demonstrations' sentences state for the hole ("3 metres from cars").
+    pub stated: Vec<f64>,
+}
+
+impl ValueEvidence {
+    /// Total weight of the breakpoints strictly between `a` and `b` (in either order).
+    pub fn weight_between(&self, a: f64, b: f64) -> f64 {
+        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+        let from = self.breakpoints.partition_point(|(v, _)| *v <= lo);
+        let to = self.breakpoints.partition_point(|(v, _)| *v < hi);
+        self.breakpoints[from..to.max(from)]
+            .iter()
+            .map(|(_, w)| w)
+            .sum()
+    }
+}
+
 /// A comparison operator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Cmp {
@@ -288,6 +318,9 @@ pub struct Solution {
     /// For each hole, the maximal range of its values (the others fixed) that keeps the
     /// objective reached at `values`.
     pub intervals: Vec<Interval>,
+    /// For each hole, the posterior over its interval that its value is the median of
+    /// (`solve::posterior`); empty where no evidence was given or none lies inside.
+    pub posteriors: Vec<Vec<super::posterior::Segment>>,
     /// Weight of the soft constraints satisfied at `values`.
     pub satisfied_weight: u64,
     pub total_weight: u64,

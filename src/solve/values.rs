@@ -28,7 +28,8 @@
 use std::time::Instant;
 
 use super::grid::Compiled;
-use super::problem::Interval;
+use super::posterior::{median, posterior, Prior, Segment};
+use super::problem::{Interval, ValueEvidence};
 use super::profile::profile;
 
 pub const MAX_ROUNDS: usize = 4;
@@ -36,13 +37,22 @@ pub const MAX_ROUNDS: usize = 4;
 pub struct Placed {
     pub values: Vec<f64>,
     pub intervals: Vec<Interval>,
+    /// The cell of each value.
+    pub point: Vec<u32>,
+    /// Per hole, the posterior its value is the median of (empty without evidence).
+    pub posteriors: Vec<Vec<Segment>>,
 }
 
 /// Places values and intervals (see the module docs). Past `deadline` no new round
 /// starts; the first round always runs, so every hole gets an interval, but after a cut
 /// the intervals of holes visited early were computed with the later holes where they
 /// were then (the values still keep the objective, and each lies in its interval).
-pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
+pub fn place(
+    c: &Compiled,
+    mut point: Vec<u32>,
+    evidence: &[ValueEvidence],
+    deadline: Instant,
+) -> Placed {
     let n = c.holes();
     let mut values = vec![0.0; n];
     let mut intervals = vec![
@@ -54,6 +64,7 @@ pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
         };
         n
     ];
+    let mut posteriors = vec![Vec::new(); n];
     for round in 0..=MAX_ROUNDS {
         let mut moved = false;
         for h in 0..n {
@@ -75,7 +86,8 @@ pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
                 // Last round only refreshes the intervals; the values stay where they are.
                 continue;
             }
-            let v = choose_for(c, h, a, b, &intervals[h]);
+            let (v, segments) = choose_for(c, h, a, b, &intervals[h], evidence.get(h));
+            posteriors[h] = segments;
             let cell = c.cell_of(h, v);
             let (v, cell) = if (a..=b).contains(&cell) {
                 (v, cell)
@@ -93,7 +105,12 @@ pub fn place(c: &Compiled, mut point: Vec<u32>, deadline: Instant) -> Placed {
             break;
         }
     }
-    Placed { values, intervals }
+    Placed {
+        values,
+        intervals,
+        point,
+        posteriors,
+    }
 }
 
 /// The real range covered by cells `a..=b` of a hole with constants `cs`.
@@ -121,38 +138,83 @@ pub fn interval(cs: &[f64], a: u32, b: u32) -> Interval {
     }
 }
 
-/// The rule applied to cells `a..=b` of hole `h`: an end that is only a bound (no
-/// constraint mentions that constant) counts as open-ended, and the result is clipped
-/// to the interval, which lies within the bounds.
-fn choose_for(c: &Compiled, h: usize, a: u32, b: u32, iv: &Interval) -> f64 {
+/// The rule applied to cells `a..=b` of hole `h` (see the module docs), clipped to the
+/// interval, which lies within the bounds; with the posterior it came from, if any.
+fn choose_for(
+    c: &Compiled,
+    h: usize,
+    a: u32,
+    b: u32,
+    iv: &Interval,
+    evidence: Option<&ValueEvidence>,
+) -> (f64, Vec<Segment>) {
     let flags = &c.in_constraint[h];
     // The constant at an end of the run, if the run ends at a constant.
     let lo_const = (a > 0).then_some((a.saturating_sub(1) / 2) as usize);
     let hi_const = (b < 2 * flags.len() as u32).then_some((b / 2) as usize);
     let real_end = |i: Option<usize>| i.is_some_and(|i| flags[i]);
-    let mut rule = *iv;
-    if !real_end(lo_const) {
-        rule.lo = f64::NEG_INFINITY;
-        rule.lo_closed = false;
+    let (lo_real, hi_real) = (real_end(lo_const), real_end(hi_const));
+    if let Some(e) = evidence {
+        let segments = posterior(e, iv, Prior::for_interval(iv, lo_real, hi_real));
+        if let Some(v) = stated_inside(e, iv).or_else(|| median(&segments, margin)) {
+            return (v.clamp(iv.lo, iv.hi), segments);
+        }
     }
-    if !real_end(hi_const) {
-        rule.hi = f64::INFINITY;
-        rule.hi_closed = false;
+    (
+        choose_between(iv, lo_real, hi_real).clamp(iv.lo, iv.hi),
+        Vec::new(),
+    )
+}
+
+/// The median of the values the sentences state for the hole that lie in the interval.
+fn stated_inside(e: &ValueEvidence, iv: &Interval) -> Option<f64> {
+    let mut inside: Vec<f64> = e
+        .stated
+        .iter()
+        .copied()
+        .filter(|v| iv.contains(*v))
+        .collect();
+    if inside.is_empty() {
+        return None;
     }
-    let v = if rule.lo.is_finite() || rule.hi.is_finite() {
-        choose(&rule)
-    } else {
+    inside.sort_by(f64::total_cmp);
+    Some(inside[(inside.len() - 1) / 2])
+}
+
+/// The value for an interval with no evidence inside it. `lo_real` / `hi_real` say whether
+/// an end is a constant some constraint compares the hole with (rather than only a bound).
+fn choose_between(iv: &Interval, lo_real: bool, hi_real: bool) -> f64 {
+    match (lo_real && iv.lo.is_finite(), hi_real && iv.hi.is_finite()) {
+        (true, true) => choose(iv),
+        // One real end: move off it by the margin, towards the other end, but never more
+        // than half way to a finite bound (a bound is not data, but the value must not
+        // collapse onto it either: `far from` with a threshold of 0 m means nothing).
+        (true, false) => {
+            let step = margin(iv.lo).min(half_way(iv.lo, iv.hi));
+            iv.lo + step
+        }
+        (false, true) => {
+            let step = margin(iv.hi).min(half_way(iv.lo, iv.hi));
+            iv.hi - step
+        }
         // No constraint constant on either side: any value keeps the objective.
-        choose(iv)
-    };
-    v.clamp(iv.lo, iv.hi)
+        (false, false) => choose(iv),
+    }
+}
+
+fn half_way(lo: f64, hi: f64) -> f64 {
+    if lo.is_finite() && hi.is_finite() {
+        (hi - lo) / 2.0
+    } else {
+        f64::INFINITY
+    }
 }
 
 fn margin(end: f64) -> f64 {
     (end.abs() / 10.0).max(1.0)
 }
 
-/// The value the module docs' rule picks inside `iv`.
+/// The value the rule picks inside `iv` when both ends count.
 pub fn choose(iv: &Interval) -> f64 {
     match (iv.lo.is_finite(), iv.hi.is_finite()) {
         (true, true) if iv.lo == iv.hi => iv.lo,

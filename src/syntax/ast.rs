@@ -130,7 +130,7 @@ pub struct Rule {
     pub span: Span,
 }
 
-/// `learned from "demos.toml" { ?d = 2.15 m optimal 1.9 .. 2.4 }`: values that
+/// `learned from "demos.toml" { ?d = 2.15 m optimal [1.9 .. 2.4) }`: values that
 /// `synapse learn` wrote back for the program's holes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Learned {
@@ -147,6 +147,9 @@ pub struct LearnedEntry {
     pub value: Number,
     /// The interval of values that reach the same objective, when known.
     pub optimal: Option<(Number, Number)>,
+    /// Whether each end of `optimal` belongs to it (`[1.9 .. 2.4)`); `None` when the
+    /// interval was written without brackets.
+    pub optimal_closed: Option<(bool, bool)>,
     pub span: Span,
 }
 

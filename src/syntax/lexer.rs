@@ -82,6 +82,10 @@ pub enum Tok {
     LParen,
     #[token(")")]
     RParen,
+    #[token("[")]
+    LBracket,
+    #[token("]")]
+    RBracket,
     #[token("{")]
     LBrace,
     #[token("}")]
@@ -166,6 +170,8 @@ impl Tok {
             Tok::Inf => "inf",
             Tok::LParen => "(",
             Tok::RParen => ")",
+            Tok::LBracket => "[",
+            Tok::RBracket => "]",
             Tok::LBrace => "{",
             Tok::RBrace => "}",
             Tok::Comma => ",",

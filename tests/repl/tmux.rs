@@ -121,10 +121,7 @@ impl Tmux {
     }
 
     fn prompt_count(&self) -> usize {
-        self.screen()
-            .lines()
-            .filter(|l| l.starts_with("synapse>"))
-            .count()
+        self.screen().lines().filter(|l| is_prompt(l)).count()
     }
 
     /// Waits until the REPL shows a prompt it did not show when the last line was typed,
@@ -140,7 +137,8 @@ impl Tmux {
                 .rev()
                 .find(|l| !l.trim().is_empty())
                 .unwrap_or("");
-            if last.trim_end() == "synapse>" && self.prompt_count() > self.prompts {
+            let bare = matches!(last.trim_end(), "synapse>" | "answer>");
+            if bare && self.prompt_count() > self.prompts {
                 return;
             }
             if started.elapsed() > timeout {
@@ -213,6 +211,11 @@ impl Tmux {
         }
         false
     }
+}
+
+/// The REPL's prompts: `synapse>`, and `answer>` while `:ask` waits for a label.
+fn is_prompt(line: &str) -> bool {
+    line.starts_with("synapse>") || line.starts_with("answer>")
 }
 
 impl Drop for Tmux {

@@ -1,0 +1,350 @@
+//! Which optimal point: a second branch and bound, among the points that reach the
+//! optimum, for the one the evidence finds most plausible.
+//!
+//! Takes a [`Compiled`] problem, an optimal point (its soft weight is the target), and a
+//! score per cell of every hole (`cell_scores`: the log of the posterior weight the
+//! evidence puts on the cell's values); produces the point of maximum total score among
+//! those satisfying every hard constraint with the target soft weight.
+//!
+//! Why it is needed: optimal points form a union of boxes, not one box. An "unsafe" click
+//! on a sidewalk 7.6 m from a person and 2 m from a car is explained by `?d_person ≥ 7.6`
+//! or by `?d_car ≥ 2`; both are optimal, and moving holes one at a time inside their
+//! intervals (`values`) cannot go from one to the other. The evidence can: the first
+//! choice leaves `?d_person` a sliver of values few pixels support, the second keeps
+//! every hole in a wide, well-supported cell.
+//!
+//! The search is the exact solver's (boxes of cell ranges, constraints carried while
+//! undecided), with the objective reversed into a constraint — a box whose satisfied plus
+//! undecided weight falls short of the target is pruned — and the score as the thing to
+//! maximise: a box's bound is the sum over holes of the best cell score in its range. It
+//! stops at a node budget or the deadline and then returns the best point found, which is
+//! never worse than the point it started from.
+
+use std::time::Instant;
+
+use super::grid::{Compiled, Kind, Tri};
+use super::posterior::stated_factor;
+use super::problem::ValueEvidence;
+use super::profile::{hard_part, objective, soft_part};
+use super::values::interval;
+
+/// Boxes the search may visit before it settles for the best point found.
+pub const NODE_BUDGET: u64 = 20_000;
+
+/// Score of a cell with no posterior weight at all, relative to the best: so unlikely
+/// that any supported alternative wins, yet finite so boxes can still be compared.
+const EMPTY: f64 = -50.0;
+
+/// Per hole, per cell allowed by its bounds (index `cell - bounds.0`), the log posterior
+/// weight of the cell's values; `None` for a hole without evidence (all its cells tie).
+pub fn cell_scores(c: &Compiled, evidence: &[ValueEvidence]) -> Vec<Option<Vec<f64>>> {
+    (0..c.holes())
+        .map(|h| {
+            let e = evidence.get(h)?;
+            if e.breakpoints.is_empty() && e.stated.is_empty() {
+                return None;
+            }
+            let (blo, bhi) = c.bounds[h];
+            let masses: Vec<f64> = (blo..=bhi)
+                .map(|cell| {
+                    let iv = interval(&c.consts[h], cell, cell);
+                    posterior_mass(e, iv.lo, iv.hi)
+                })
+                .collect();
+            let top = masses.iter().copied().fold(0.0, f64::max);
+            if top <= 0.0 {
+                return None;
+            }
+            Some(
+                masses
+                    .iter()
+                    .map(|m| {
+                        if *m > 0.0 {
+                            (m / top).ln().max(EMPTY)
+                        } else {
+                            EMPTY
+                        }
+                    })
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// Posterior weight of the values in `[lo, hi]`: prior half by value (over the span of the
+/// breakpoints), half by pixels (each breakpoint's weight split between its two
+/// segments), times the likelihood of the segment. Segments cut by `lo` or `hi` count in
+/// proportion to the part inside.
+pub fn posterior_mass(e: &ValueEvidence, lo: f64, hi: f64) -> f64 {
+    let b = &e.breakpoints;
+    let n = b.len();
+    if lo > hi {
+        return 0.0;
+    }
+    if n == 0 {
+        // Only stated values: the run nearest to them is the most plausible.
+        return stated_factor(&e.stated, lo, hi);
+    }
+    let (span_lo, span_hi) = (b[0].0, b[n - 1].0);
+    let span = span_hi - span_lo;
+    let pixels: f64 = b.iter().map(|(_, w)| w).sum();
+    let top = e
+        .log_likelihood
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let likelihood = |j: usize| match e.log_likelihood.get(j) {
+        Some(ll) if top.is_finite() => (ll - top).exp(),
+        _ => 1.0,
+    };
+    // Segment j lies between breakpoint j-1 and j (−∞ and +∞ at the ends).
+    let first = b.partition_point(|(v, _)| *v <= lo);
+    let last = b.partition_point(|(v, _)| *v < hi);
+    let mut total = 0.0;
+    for j in first..=last {
+        let (s_lo, s_hi) = (
+            if j == 0 {
+                f64::NEG_INFINITY
+            } else {
+                b[j - 1].0
+            },
+            if j == n { f64::INFINITY } else { b[j].0 },
+        );
+        let (a, z) = (s_lo.max(lo), s_hi.min(hi));
+        let width = s_hi - s_lo;
+        let share = if width.is_finite() && width > 0.0 {
+            ((z - a) / width).clamp(0.0, 1.0)
+        } else if j == 0 || j == n {
+            0.0
+        } else {
+            1.0
+        };
+        let pixel_prior =
+            (if j > 0 { b[j - 1].1 } else { 0.0 } + if j < n { b[j].1 } else { 0.0 }) / 2.0 * share;
+        let value_prior = if span > 0.0 {
+            ((z.min(span_hi) - a.max(span_lo)).max(0.0)) / span
+        } else {
+            0.0
+        };
+        let prior = 0.5 * value_prior + 0.5 * pixel_prior / pixels.max(f64::MIN_POSITIVE);
+        total += prior * likelihood(j) * stated_factor(&e.stated, a, z);
+    }
+    total
+}
+
+/// The most plausible optimal point (see the module docs); `start` must be optimal.
+pub fn search(
+    c: &Compiled,
+    start: Vec<u32>,
+    scores: &[Option<Vec<f64>>],
+    deadline: Instant,
+) -> Vec<u32> {
+    let key = objective(c, &start);
+    if hard_part(key) != c.hard_count as u64 || scores.iter().all(Option::is_none) {
+        return start;
+    }
+    let target = soft_part(key);
+    let score_of = |h: usize, cell: u32| -> f64 {
+        scores[h]
+            .as_ref()
+            .map(|s| s[(cell - c.bounds[h].0) as usize])
+            .unwrap_or(0.0)
+    };
+    let tables: Vec<Option<RangeMax>> = scores
+        .iter()
+        .map(|s| s.as_ref().map(|s| RangeMax::new(s)))
+        .collect();
+    let bound = |lo: &[u32], hi: &[u32]| -> f64 {
+        (0..c.holes())
+            .map(|h| match &tables[h] {
+                Some(t) => t.max(
+                    (lo[h] - c.bounds[h].0) as usize,
+                    (hi[h] - c.bounds[h].0) as usize,
+                ),
+                None => 0.0,
+            })
+            .sum()
+    };
+    let total =
+        |point: &[u32]| -> f64 { point.iter().enumerate().map(|(h, &x)| score_of(h, x)).sum() };
+    let mut best_point = start.clone();
+    let mut best = total(&start);
+    let lo: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
+    let hi: Vec<u32> = c.bounds.iter().map(|b| b.1).collect();
+    let all: Vec<u32> = (0..c.cons.len() as u32).collect();
+    let root = refine(c, &all, &lo, &hi);
+    if root.hard_false {
+        return start;
+    }
+    let mut stack = vec![(lo, hi, root.list, root.sat, root.unknown)];
+    let mut nodes = 0u64;
+    while let Some((lo, hi, list, sat, unknown)) = stack.pop() {
+        nodes += 1;
+        if nodes > NODE_BUDGET || Instant::now() >= deadline {
+            break;
+        }
+        if sat + unknown < target || bound(&lo, &hi) <= best {
+            continue;
+        }
+        if list.is_empty() {
+            // Every constraint is decided on this box: any cell of each range reaches the
+            // same objective, so take each hole's best.
+            let point: Vec<u32> = (0..c.holes())
+                .map(|h| {
+                    (lo[h]..=hi[h])
+                        .max_by(|a, b| score_of(h, *a).total_cmp(&score_of(h, *b)))
+                        .unwrap_or(lo[h])
+                })
+                .collect();
+            let s = total(&point);
+            if s > best && sat >= target {
+                best = s;
+                best_point = point;
+            }
+            continue;
+        }
+        let Some((h, m)) = split(c, &list, &lo, &hi) else {
+            continue;
+        };
+        let mut children = Vec::with_capacity(2);
+        for (clo, chi) in [
+            (lo.clone(), {
+                let mut x = hi.clone();
+                x[h] = m - 1;
+                x
+            }),
+            (
+                {
+                    let mut x = lo.clone();
+                    x[h] = m;
+                    x
+                },
+                hi.clone(),
+            ),
+        ] {
+            let r = refine(c, &list, &clo, &chi);
+            if r.hard_false || sat + r.sat + r.unknown < target {
+                continue;
+            }
+            let b = bound(&clo, &chi);
+            children.push((b, (clo, chi, r.list, sat + r.sat, r.unknown)));
+        }
+        // Better bound on top of the stack.
+        children.sort_by(|a, b| a.0.total_cmp(&b.0));
+        stack.extend(children.into_iter().map(|(_, f)| f));
+    }
+    best_point
+}
+
+struct Refined {
+    list: Vec<u32>,
+    sat: u64,
+    unknown: u64,
+    hard_false: bool,
+}
+
+fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
+    let mut r = Refined {
+        list: Vec::new(),
+        sat: 0,
+        unknown: 0,
+        hard_false: false,
+    };
+    for &i in list {
+        let con = c.cons[i as usize];
+        match c.eval3(con.root, lo, hi) {
+            Tri::True if !con.hard => r.sat += con.weight,
+            Tri::True => {}
+            Tri::False if con.hard => {
+                r.hard_false = true;
+                return r;
+            }
+            Tri::False => {}
+            Tri::Unknown => {
+                r.list.push(i);
+                if !con.hard {
+                    r.unknown += con.weight;
+                }
+            }
+        }
+    }
+    r
+}
+
+/// The hole and cell to split at: the first undecided atom of the first undecided
+/// constraint (any undecided atom makes progress; the bound does the ordering).
+fn split(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Option<(usize, u32)> {
+    for &i in list {
+        if let Some(found) = undecided_atom(c, c.cons[i as usize].root, lo, hi) {
+            return Some(found);
+        }
+    }
+    None
+}
+
+fn undecided_atom(c: &Compiled, n: u32, lo: &[u32], hi: &[u32]) -> Option<(usize, u32)> {
+    let node = c.nodes[n as usize];
+    let h = node.a as usize;
+    match node.kind {
+        Kind::False | Kind::True => None,
+        Kind::Below | Kind::AtLeast => (lo[h] < node.b && node.b <= hi[h]).then_some((h, node.b)),
+        Kind::Is | Kind::IsNot => {
+            let p = node.b;
+            (lo[h] <= p && p <= hi[h] && lo[h] < hi[h])
+                .then_some((h, if p > lo[h] { p } else { p + 1 }))
+        }
+        Kind::And | Kind::Or => c.kids[node.a as usize..(node.a + node.b) as usize]
+            .iter()
+            .filter(|&&k| c.eval3(k, lo, hi) == Tri::Unknown)
+            .find_map(|&k| undecided_atom(c, k, lo, hi)),
+    }
+}
+
+/// Maximum over index ranges in O(1) (a sparse table).
+struct RangeMax {
+    levels: Vec<Vec<f64>>,
+}
+
+impl RangeMax {
+    fn new(values: &[f64]) -> RangeMax {
+        let mut levels = vec![values.to_vec()];
+        let mut width = 1;
+        while 2 * width <= values.len() {
+            let prev = &levels[levels.len() - 1];
+            let next: Vec<f64> = (0..=values.len() - 2 * width)
+                .map(|i| prev[i].max(prev[i + width]))
+                .collect();
+            levels.push(next);
+            width *= 2;
+        }
+        RangeMax { levels }
+    }
+
+    /// Maximum of `values[a..=b]`.
+    fn max(&self, a: usize, b: usize) -> f64 {
+        let len = b - a + 1;
+        let k = (usize::BITS - 1 - len.leading_zeros()) as usize;
+        let level = &self.levels[k];
+        level[a].max(level[b + 1 - (1 << k)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_max_matches_a_scan() {
+        let values: Vec<f64> = (0..37).map(|i| ((i * 7919) % 31) as f64).collect();
+        let t = RangeMax::new(&values);
+        for a in 0..values.len() {
+            for b in a..values.len() {
+                let want = values[a..=b]
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(t.max(a, b), want, "{a}..={b}");
+            }
+        }
+    }
+}
