@@ -54,16 +54,21 @@ struct Options {
 
 fn main() -> Result<(), String> {
     let options = parse_args(std::env::args().skip(1).collect())?;
+    let rows = run(&options)?;
+    summary(&rows, &options);
+    Ok(())
+}
+
+fn run(options: &Options) -> Result<Vec<Row>, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/click_learning");
-    let bench = Bench::new(&options)?;
+    let bench = Bench::new(options)?;
     let mut rows: Vec<Row> = Vec::new();
     for set in &options.sets {
         for truth in truths(&root.join(set))? {
-            rows.extend(bench.run_truth(set, &truth, &options)?);
+            rows.extend(bench.run_truth(set, &truth, options)?);
         }
     }
-    summary(&rows, &options);
-    Ok(())
+    Ok(rows)
 }
 
 fn parse_args(args: Vec<String>) -> Result<Options, String> {
@@ -567,4 +572,47 @@ fn min_max(xs: &[f64]) -> (f64, f64) {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
             (lo.min(*x), hi.max(*x))
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The whole benchmark at a small size: every truth program checks, every regime
+    /// runs, and whole masks already recover the truth closely.
+    #[test]
+    fn the_benchmark_runs_small() {
+        let options = Options {
+            sets: vec!["dev", "held_out"],
+            size: (240, 135),
+            train: 3,
+            test: 2,
+            ks: vec![1, 3],
+            queries: vec![2],
+            verbose: false,
+            seeds: 1,
+        };
+        let rows = run(&options).unwrap();
+        for set in ["dev", "held_out"] {
+            let truths: std::collections::BTreeSet<&str> = rows
+                .iter()
+                .filter(|r| r.set == set)
+                .map(|r| r.truth.as_str())
+                .collect();
+            assert!(truths.len() >= 3, "{set}: {truths:?}");
+        }
+        for r in &rows {
+            assert!(
+                (0.0..=1.0).contains(&r.miou),
+                "{}/{} {}",
+                r.truth,
+                r.regime,
+                r.miou
+            );
+        }
+        for r in rows.iter().filter(|r| r.regime == "masks/4" && r.k == 3) {
+            assert!(r.miou >= 0.95, "{}: masks at k=3 give {}", r.truth, r.miou);
+        }
+        assert!(rows.iter().any(|r| r.regime.starts_with("active")));
+    }
 }

@@ -761,6 +761,8 @@ pub struct DemosExplanation {
     pub missed: Vec<MissedDemo>,
     /// Distinct minimal conflicting sets.
     pub conflicts: Vec<Vec<String>>,
+    /// Pairs of demonstrations that label one location both ways.
+    pub pairs: Vec<crate::learn::Conflict>,
 }
 
 impl DemosExplanation {
@@ -834,6 +836,14 @@ impl DemosExplanation {
                 out.push_str(&format!("\n  {{{}}}", c.join(", ")));
             }
         }
+        if !self.pairs.is_empty() {
+            out.push_str(
+                "\n\ndemonstrations that contradict each other (no program satisfies both):",
+            );
+            for p in &self.pairs {
+                out.push_str(&format!("\n  {}", p.summary()));
+            }
+        }
         out
     }
 
@@ -852,6 +862,15 @@ impl DemosExplanation {
                 "conflict": m.conflict,
             })).collect::<Vec<_>>(),
             "conflicts": self.conflicts,
+            "contradicting_pairs": self.pairs.iter().map(|p| json!({
+                "first": p.first,
+                "second": p.second,
+                "labels": [p.labels.0, p.labels.1],
+                "scene": p.at.as_ref().map(|a| a.0.display().to_string()),
+                "x": p.at.as_ref().map(|a| a.1),
+                "y": p.at.as_ref().map(|a| a.2),
+                "pixels": p.pixels,
+            })).collect::<Vec<_>>(),
         })
     }
 }
@@ -963,6 +982,7 @@ pub fn explain_demos(
         total: demos.len(),
         missed,
         conflicts,
+        pairs: residuals.conflicts.clone(),
     })
 }
 

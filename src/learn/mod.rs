@@ -227,7 +227,8 @@ pub struct Conflict {
 }
 
 impl Conflict {
-    pub fn diagnostic(&self) -> Diagnostic {
+    /// "A and B label pixel (x, y) of S both ways (safe and unsafe)".
+    pub fn summary(&self) -> String {
         let (a, b) = &self.labels;
         let place = match &self.at {
             Some((scene, x, y)) if self.pixels > 1 => format!(
@@ -238,11 +239,18 @@ impl Conflict {
             Some((scene, x, y)) => format!("pixel ({x}, {y}) of {}", scene.display()),
             None => "the same location (identical features)".to_string(),
         };
+        format!(
+            "{} and {} label {place} both ways ({a} and {b})",
+            self.first, self.second
+        )
+    }
+
+    pub fn diagnostic(&self) -> Diagnostic {
         Diagnostic::warning(
             codes::CONFLICTING_DEMOS,
             format!(
-                "demonstrations {} and {} label {place} both ways ({a} and {b}); no program satisfies both",
-                self.first, self.second
+                "demonstrations {}; no program satisfies both",
+                self.summary()
             ),
         )
         .with_hint("remove or correct one of them, or give the one you trust a higher `weight`")

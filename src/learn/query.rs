@@ -136,6 +136,13 @@ pub fn query(
             at.push(c.hole);
         }
     }
+    // A pixel open for several holes answers a disjunction: "unsafe" there may be any of
+    // them. Its answer pins one hole down only as far as the others cannot explain it,
+    // so its score is shared among them.
+    for c in &mut candidates {
+        let open = holes_at.get(&(c.scene, c.pixel)).map_or(1, Vec::len);
+        c.score /= open as f64;
+    }
     let mut proposals: Vec<Proposal> = Vec::new();
     while proposals.len() < options.count {
         let Some(best) = candidates

@@ -45,10 +45,11 @@ pub fn cell_scores(c: &Compiled, evidence: &[ValueEvidence]) -> Vec<Option<Vec<f
                 return None;
             }
             let (blo, bhi) = c.bounds[h];
+            let mass = PosteriorMass::new(e);
             let masses: Vec<f64> = (blo..=bhi)
                 .map(|cell| {
                     let iv = interval(&c.consts[h], cell, cell);
-                    posterior_mass(e, iv.lo, iv.hi)
+                    mass.of(iv.lo, iv.hi)
                 })
                 .collect();
             let top = masses.iter().copied().fold(0.0, f64::max);
@@ -71,46 +72,72 @@ pub fn cell_scores(c: &Compiled, evidence: &[ValueEvidence]) -> Vec<Option<Vec<f
         .collect()
 }
 
-/// Posterior weight of the values in `[lo, hi]`: prior half by value (over the span of the
+/// Posterior weight of runs of a hole's values: prior half by value (over the span of the
 /// breakpoints), half by pixels (each breakpoint's weight split between its two
-/// segments), times the likelihood of the segment. Segments cut by `lo` or `hi` count in
-/// proportion to the part inside.
-pub fn posterior_mass(e: &ValueEvidence, lo: f64, hi: f64) -> f64 {
-    let b = &e.breakpoints;
-    let n = b.len();
-    if lo > hi {
-        return 0.0;
+/// segments), times the likelihood of the segment and the stated values' factor. Built
+/// once per hole with prefix sums, so the weight of any run costs two binary searches.
+pub struct PosteriorMass<'e> {
+    e: &'e ValueEvidence,
+    span: (f64, f64),
+    pixels: f64,
+    top: f64,
+    /// Prefix sums of the whole segments' weights: `prefix[j]` is segments `0..j`.
+    prefix: Vec<f64>,
+}
+
+impl<'e> PosteriorMass<'e> {
+    pub fn new(e: &'e ValueEvidence) -> PosteriorMass<'e> {
+        let b = &e.breakpoints;
+        let n = b.len();
+        let span = match (b.first(), b.last()) {
+            (Some(f), Some(l)) => (f.0, l.0),
+            _ => (0.0, 0.0),
+        };
+        let pixels: f64 = b.iter().map(|(_, w)| w).sum();
+        let top = e
+            .log_likelihood
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut table = PosteriorMass {
+            e,
+            span,
+            pixels,
+            top,
+            prefix: Vec::with_capacity(n + 2),
+        };
+        let mut sum = 0.0;
+        table.prefix.push(0.0);
+        for j in 0..=n {
+            let (lo, hi) = table.segment(j);
+            sum += table.part(j, lo, hi);
+            table.prefix.push(sum);
+        }
+        table
     }
-    if n == 0 {
-        // Only stated values: the run nearest to them is the most plausible.
-        return stated_factor(&e.stated, lo, hi);
-    }
-    let (span_lo, span_hi) = (b[0].0, b[n - 1].0);
-    let span = span_hi - span_lo;
-    let pixels: f64 = b.iter().map(|(_, w)| w).sum();
-    let top = e
-        .log_likelihood
-        .iter()
-        .copied()
-        .fold(f64::NEG_INFINITY, f64::max);
-    let likelihood = |j: usize| match e.log_likelihood.get(j) {
-        Some(ll) if top.is_finite() => (ll - top).exp(),
-        _ => 1.0,
-    };
-    // Segment j lies between breakpoint j-1 and j (−∞ and +∞ at the ends).
-    let first = b.partition_point(|(v, _)| *v <= lo);
-    let last = b.partition_point(|(v, _)| *v < hi);
-    let mut total = 0.0;
-    for j in first..=last {
-        let (s_lo, s_hi) = (
+
+    /// Segment `j` lies between breakpoint `j-1` and `j` (−∞ and +∞ at the ends).
+    fn segment(&self, j: usize) -> (f64, f64) {
+        let b = &self.e.breakpoints;
+        (
             if j == 0 {
                 f64::NEG_INFINITY
             } else {
                 b[j - 1].0
             },
-            if j == n { f64::INFINITY } else { b[j].0 },
-        );
-        let (a, z) = (s_lo.max(lo), s_hi.min(hi));
+            if j == b.len() { f64::INFINITY } else { b[j].0 },
+        )
+    }
+
+    /// The weight of the part `[a, z]` of segment `j`.
+    fn part(&self, j: usize, a: f64, z: f64) -> f64 {
+        let b = &self.e.breakpoints;
+        let n = b.len();
+        let (s_lo, s_hi) = self.segment(j);
+        let (a, z) = (s_lo.max(a), s_hi.min(z));
+        if a > z {
+            return 0.0;
+        }
         let width = s_hi - s_lo;
         let share = if width.is_finite() && width > 0.0 {
             ((z - a) / width).clamp(0.0, 1.0)
@@ -121,15 +148,40 @@ pub fn posterior_mass(e: &ValueEvidence, lo: f64, hi: f64) -> f64 {
         };
         let pixel_prior =
             (if j > 0 { b[j - 1].1 } else { 0.0 } + if j < n { b[j].1 } else { 0.0 }) / 2.0 * share;
+        let span = self.span.1 - self.span.0;
         let value_prior = if span > 0.0 {
-            ((z.min(span_hi) - a.max(span_lo)).max(0.0)) / span
+            ((z.min(self.span.1) - a.max(self.span.0)).max(0.0)) / span
         } else {
             0.0
         };
-        let prior = 0.5 * value_prior + 0.5 * pixel_prior / pixels.max(f64::MIN_POSITIVE);
-        total += prior * likelihood(j) * stated_factor(&e.stated, a, z);
+        let prior = 0.5 * value_prior + 0.5 * pixel_prior / self.pixels.max(f64::MIN_POSITIVE);
+        let likelihood = match self.e.log_likelihood.get(j) {
+            Some(ll) if self.top.is_finite() => (ll - self.top).exp(),
+            _ => 1.0,
+        };
+        prior * likelihood * stated_factor(&self.e.stated, a, z)
     }
-    total
+
+    /// The posterior weight of the values in `[lo, hi]`.
+    pub fn of(&self, lo: f64, hi: f64) -> f64 {
+        let b = &self.e.breakpoints;
+        if lo > hi {
+            return 0.0;
+        }
+        if b.is_empty() {
+            // Only stated values: the run nearest to them is the most plausible.
+            return stated_factor(&self.e.stated, lo, hi);
+        }
+        let first = b.partition_point(|(v, _)| *v <= lo);
+        let last = b.partition_point(|(v, _)| *v < hi);
+        if first == last {
+            return self.part(first, lo, hi);
+        }
+        // The end segments are cut by `lo` and `hi`; those between are whole.
+        self.part(first, lo, hi)
+            + (self.prefix[last] - self.prefix[first + 1]).max(0.0)
+            + self.part(last, lo, hi)
+    }
 }
 
 /// The most plausible optimal point (see the module docs); `start` must be optimal.
@@ -332,6 +384,37 @@ impl RangeMax {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The prefix-sum table agrees with adding up the segments one by one.
+    #[test]
+    fn posterior_mass_by_prefix_sums_matches_a_sum_over_segments() {
+        let e = ValueEvidence {
+            breakpoints: (0..50)
+                .map(|i| (0.3 * i as f64, 1.0 + (i % 7) as f64))
+                .collect(),
+            log_likelihood: (0..=50).map(|j| -((j as f64 - 20.0).abs()) / 5.0).collect(),
+            stated: vec![4.0],
+        };
+        let table = PosteriorMass::new(&e);
+        let brute = |lo: f64, hi: f64| -> f64 {
+            (0..=e.breakpoints.len())
+                .map(|j| table.part(j, lo, hi))
+                .sum()
+        };
+        for (lo, hi) in [
+            (-1.0, 20.0),
+            (0.0, 0.0),
+            (0.31, 0.59),
+            (1.0, 7.7),
+            (3.0, 3.3),
+            (14.0, 100.0),
+        ] {
+            // Prefix sums subtract: compare to within rounding of the total.
+            let total = brute(f64::NEG_INFINITY, f64::INFINITY);
+            let (a, b) = (table.of(lo, hi), brute(lo, hi));
+            assert!((a - b).abs() <= 1e-12 * total, "[{lo}, {hi}]: {a} vs {b}");
+        }
+    }
 
     #[test]
     fn range_max_matches_a_scan() {

@@ -1,29 +1,45 @@
 //! From an optimal point of cells to reported values and intervals.
 //!
-//! Takes a [`Compiled`] problem and a point (one cell per hole) that the caller has already
-//! made optimal or at least coordinate-wise optimal, and produces for each hole
+//! Takes a [`Compiled`] problem, a point (one cell per hole) that the caller has already
+//! made optimal or at least coordinate-wise optimal, and optionally [`ValueEvidence`] per
+//! hole, and produces for each hole
 //!
 //! * its **interval**: the maximal run of cells around the hole's cell on which the
 //!   objective (the other holes fixed) equals the objective at the point. Its ends are
 //!   constants of the problem or ±∞, open or closed as the cells say;
-//! * its **value**, chosen inside the interval by a rule meant to generalise to unseen
-//!   data rather than sit on a demonstration's exact value:
-//!   - both ends finite: the midpoint (a single-point interval, as from `==`, gives that
-//!     point);
-//!   - one end infinite: the finite end moved inwards by the margin `max(1, |end| / 10)`,
-//!     whether the end is closed or open: the finite end is a demonstration's own value,
-//!     and a threshold sitting on it classifies the next, slightly different location by
-//!     chance (leave-one-out on the paper's 29 demonstrations: 21 of 29 with the margin,
-//!     20 with closed ends kept on the data point);
-//!   - both ends infinite (no constraint cares): `0`;
-//!   - an end that is only a hole bound (no constraint compares the hole with that
-//!     constant) counts as infinite here, so a bound of 90° does not drag a slope threshold
-//!     to 46°; the value is then clipped to the interval, hence to the bounds.
+//! * its **value**, chosen inside the interval to generalise to unseen data rather than to
+//!   sit on a demonstration's exact value. In order:
+//!   1. a value a demonstration's sentence states for the hole ("3 metres from cars"),
+//!      when it lies in the interval: the person said so and the demonstrations agree;
+//!   2. with evidence from the demonstrated scenes (breakpoints of unlabelled pixels
+//!      strictly inside the interval): the posterior median of `solve::posterior` — the
+//!      pixels' spread between two demonstrations, the hole's own unit between a
+//!      demonstration and a bound, the clicks' size-principle likelihood and a bump at
+//!      each stated value. On generated scenes labelled by known programs this took
+//!      1-click learning at k = 30 scenes from 0.81–0.94 mIOU to 0.95–0.98 (the
+//!      `click_learning_curve` example; figures in the README);
+//!   3. without evidence (feature-vector demonstrations, or no open pixel inside):
+//!      - both ends constants of the problem: the midpoint (a single-point interval, as
+//!        from `==`, gives that point);
+//!      - one end a constant, the other infinite: the constant moved inwards by the
+//!        margin `max(1, |end| / 10)`, whether the end is closed or open: the finite end
+//!        is a demonstration's own value, and a threshold sitting on it classifies the
+//!        next, slightly different location by chance (leave-one-out on the paper's 29
+//!        demonstrations: 21 of 29 with the margin, 20 with closed ends kept on the point);
+//!      - one end a constant, the other only a hole bound (no constraint compares the hole
+//!        with it): the same margin, but never more than half way to the bound — a bound
+//!        of 90° does not drag a slope threshold to 46°, and a `far from` threshold does
+//!        not collapse onto the bound 0 m, where its condition would say nothing;
+//!      - no constant at either end (no constraint cares): the midpoint of finite bounds,
+//!        else 1 past the finite bound, else 0.
+//!
+//!   The value is always clipped to the interval, hence to the bounds.
 //!
 //! Holes are visited in index order and each moves to the cell of its chosen value, which
 //! keeps the objective (the value is inside the run); rounds repeat until no hole moves
 //! (at most [`MAX_ROUNDS`]), so the final point is as optimal as the input and every value
-//! lies inside its reported interval.
+//! lies inside its reported interval. Which optimal box the point is in (when the optimum is
+//! a union of boxes) is `solve::prefer`'s choice, made before.
 
 use std::time::Instant;
 
@@ -300,5 +316,117 @@ mod tests {
                 assert_eq!(s.satisfied_weight, 3);
             }
         }
+    }
+
+    fn evidence(points: &[(f64, f64)]) -> crate::solve::ValueEvidence {
+        crate::solve::ValueEvidence {
+            breakpoints: points.to_vec(),
+            ..Default::default()
+        }
+    }
+
+    /// Solves a one-hole problem with `evidence`, by both backends, and checks the
+    /// invariants: the value is inside its interval and the objective is unchanged.
+    fn guided(
+        problem: &crate::solve::Problem,
+        evidence: crate::solve::ValueEvidence,
+    ) -> crate::solve::Solution {
+        use crate::solve::{solve, solve_guided, Backend, Limits};
+        let plain = solve(problem, Backend::Exact, &Limits::default()).unwrap();
+        let run = |backend| {
+            let s = solve_guided(problem, backend, &Limits::default(), &mut |_: &[f64]| {
+                vec![evidence.clone()]
+            })
+            .unwrap();
+            assert!(s.intervals[0].contains(s.values[0]), "{backend:?}: {s:?}");
+            assert_eq!(s.satisfied_weight, plain.satisfied_weight, "{backend:?}");
+            s
+        };
+        let (exact, z3) = (run(Backend::Exact), run(Backend::Z3));
+        assert_eq!(exact.values, z3.values, "the backends disagree");
+        exact
+    }
+
+    /// A half-open interval [1.5, ∞) from one unsafe click: without evidence the value
+    /// leaves the click by the margin; with the scene's open pixels between 1.5 and 4.5 it
+    /// goes where they split, never to the end and never past the pixels.
+    #[test]
+    fn a_half_open_interval_splits_the_open_pixels() {
+        use crate::solve::{Cmp, Formula, HoleSpec, Problem, Soft};
+        let problem = Problem {
+            holes: vec![HoleSpec::bounded("d", 0.0, f64::INFINITY)],
+            soft: vec![Soft {
+                formula: Formula::threshold(0, Cmp::Ge, 1.5),
+                weight: 1,
+                tag: 0,
+            }],
+            hard: vec![],
+        };
+        let open: Vec<(f64, f64)> = (0..=30).map(|i| (1.5 + 0.1 * i as f64, 1.0)).collect();
+        let s = guided(&problem, evidence(&open));
+        let v = s.values[0];
+        assert!((2.7..=3.3).contains(&v), "{v}");
+        // Pixels below the interval say nothing about where in it the value is.
+        let below: Vec<(f64, f64)> = (0..10).map(|i| (0.1 * i as f64, 1.0)).collect();
+        let s = guided(&problem, evidence(&below));
+        assert_eq!(s.values[0], 2.5, "the margin rule");
+    }
+
+    /// An interval between the bound 0 and a safe click at 8 m: the value prior puts the
+    /// threshold in the middle however the pixels crowd near the click, and a stated
+    /// value inside the interval is taken as it is.
+    #[test]
+    fn between_a_bound_and_a_click_the_value_prior_and_a_stated_value() {
+        use crate::solve::{Cmp, Formula, HoleSpec, Problem, Soft};
+        let problem = Problem {
+            holes: vec![HoleSpec::bounded("d", 0.0, f64::INFINITY)],
+            soft: vec![Soft {
+                formula: Formula::threshold(0, Cmp::Lt, 8.0),
+                weight: 1,
+                tag: 0,
+            }],
+            hard: vec![],
+        };
+        let crowded: Vec<(f64, f64)> = (0..80)
+            .map(|i| (0.1 * i as f64, if i > 60 { 50.0 } else { 1.0 }))
+            .collect();
+        let s = guided(&problem, evidence(&crowded));
+        assert!((3.0..=5.0).contains(&s.values[0]), "{}", s.values[0]);
+        let mut e = evidence(&crowded);
+        e.stated = vec![3.0, 12.0];
+        let s = guided(&problem, e);
+        assert_eq!(s.values[0], 3.0);
+    }
+
+    /// No constraint mentions the hole: the interval is its whole range, and evidence still
+    /// places the value among the pixels (no evidence: the old default, 1 m from the bound).
+    #[test]
+    fn an_unconstrained_hole_goes_among_its_pixels() {
+        use crate::solve::{Cmp, Formula, HoleSpec, Problem, Soft};
+        let problem = Problem {
+            holes: vec![
+                HoleSpec::bounded("d", 0.0, f64::INFINITY),
+                HoleSpec::bounded("e", 0.0, f64::INFINITY),
+            ],
+            soft: vec![Soft {
+                formula: Formula::threshold(1, Cmp::Lt, 2.0),
+                weight: 1,
+                tag: 0,
+            }],
+            hard: vec![],
+        };
+        let s = crate::solve::solve(&problem, crate::solve::Backend::Exact, &Default::default())
+            .unwrap();
+        assert_eq!(s.values[0], 1.0);
+        let pixels: Vec<(f64, f64)> = (0..=40).map(|i| (10.0 + 0.25 * i as f64, 1.0)).collect();
+        let s = crate::solve::solve_guided(
+            &problem,
+            crate::solve::Backend::Exact,
+            &Default::default(),
+            &mut |_: &[f64]| vec![evidence(&pixels), Default::default()],
+        )
+        .unwrap();
+        assert!((14.0..=16.0).contains(&s.values[0]), "{}", s.values[0]);
+        assert!(s.intervals[0].contains(s.values[0]));
     }
 }
