@@ -66,3 +66,48 @@ fn learning_the_sketch_reaches_the_optimum_28_of_29() {
         assert!(hole.interval.contains(hole.value), "{hole:?}");
     }
 }
+
+/// Leave-one-out through the whole pipeline: learn the sketch from 28 demonstrations,
+/// write the values back, and ask whether the program gets the 29th right. Some of the 29
+/// contradict the others (007 is safe 1.65 m from a car that others say is too close at
+/// 3.17 m), and no values predict them; the solver alone, without the other
+/// demonstrations as evidence (tests/solve_real.rs), gets 21.
+#[test]
+fn leave_one_out_through_learn() {
+    let Some(dir) = ssr_dir() else { return };
+    let demos = demos(&dir);
+    let sketch = compile_str(
+        "contingency_sketch.syn",
+        include_str!("../examples/contingency_sketch.syn"),
+    );
+    assert!(!sketch.has_errors());
+    let mut right = Vec::new();
+    for held in 0..demos.len() {
+        let mut train = demos.clone();
+        let test = train.remove(held);
+        let result = learn(
+            &sketch.checked.program,
+            0,
+            &train,
+            &NoScenes,
+            &LearnOptions::default(),
+        )
+        .unwrap();
+        let text =
+            synapse::writeback::write_back(&sketch, &result.new_values(), "loo", "loo").unwrap();
+        let learned = compile_str("learned.syn", &text);
+        assert!(!learned.has_errors(), "{text}");
+        let outcome = evaluate_demos(
+            &learned.checked.program,
+            0,
+            std::slice::from_ref(&test),
+            &NoScenes,
+        )
+        .unwrap();
+        if outcome[0].satisfied() {
+            right.push(test.id.clone());
+        }
+    }
+    println!("leave-one-out through learn: {} of 29", right.len());
+    assert!(right.len() >= 22, "{} of 29: {right:?}", right.len());
+}

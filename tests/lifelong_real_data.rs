@@ -119,5 +119,19 @@ fn the_29_sentences_build_and_learn_a_program() {
         "from the sentences alone the final program should do at least as well as the paper's ({last} vs {paper_right})"
     );
     // The final program must check on its own.
-    assert!(!compile_str("final.syn", &run.program).has_errors());
+    let final_program = compile_str("final.syn", &run.program);
+    assert!(!final_program.has_errors());
+    // No "far from" threshold is 0 m: that would make its condition say nothing.
+    for line in run.program.lines() {
+        for (i, _) in line.match_indices("is_far_away_from(") {
+            let args = &line[i..];
+            let hole = args
+                .split_once(", ?")
+                .and_then(|(_, rest)| rest.split(')').next())
+                .unwrap_or_default();
+            let h = final_program.checked.program.holes.by_name(hole).unwrap();
+            let value = h.learned.as_ref().unwrap().value;
+            assert!(value > 0.0, "?{hole} = {value}: a vacuous \"far from\"");
+        }
+    }
 }

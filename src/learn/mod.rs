@@ -8,9 +8,17 @@
 //! bounded below by 0 unless the program bounds them; a program's own `?d in lo..hi` bounds
 //! are hard constraints.
 //!
+//! Where inside its optimal interval each value goes is decided by evidence beyond the
+//! labelled pixels (`solve::solve_guided`, `solve::values`): the demonstrated scenes'
+//! unlabelled pixels and where each would change label (`evidence`; a feature-vector
+//! demonstration counts as a one-pixel scene), the clicks read as examples of their labels,
+//! and the values the sentences state (`stated`). `report` turns what learning noticed into
+//! warnings; `query` proposes what to label next.
+//!
 //! Learning again keeps the values a program already has where they are still optimal:
 //! after solving, each previously learned value that lies in its new optimal interval is
-//! restored (one hole at a time, keeping the objective), so re-learning with more
+//! restored (one hole at a time, keeping the objective) — where the scenes give a posterior,
+//! only when no pixel of them would be labelled differently — so re-learning with more
 //! demonstrations changes only what the new demonstrations require.
 
 mod evidence;
@@ -207,7 +215,8 @@ pub struct Residuals {
     /// Per demonstration: (constraint index, pixel count) pairs.
     pub demo_constraints: Vec<Vec<(usize, usize)>>,
     pub labelled_pixels: usize,
-    /// The demonstrated scenes, sampled (see `evidence`), each once.
+    /// The demonstrated scenes, sampled (see `evidence`), each once; and each
+    /// feature-vector demonstration as a one-pixel scene of its own.
     pub scenes: Vec<SampledScene>,
     /// Pairs of demonstrations that label the same location both ways.
     pub conflicts: Vec<Conflict>,
@@ -352,6 +361,14 @@ pub fn build_residuals(
                     features,
                     domain: &program.domain,
                 };
+                // The location is evidence like a scene's unlabelled pixels: for the holes
+                // that do not decide its label, it shows where their values occur.
+                sampled.push(SampledScene::new(
+                    &PathBuf::from(format!("<features of {}>", demo.id)),
+                    lowered,
+                    &source,
+                    1,
+                )?);
                 let fields = evaluator.fields(&source)?;
                 let formula = evaluator.residual(&fields, 0, label_index[label.as_str()])?;
                 *counts.entry(merger.add(&formula, weight, i)).or_default() += 1;

@@ -56,8 +56,17 @@ impl Prior {
 /// (then the evidence says nothing about where in the interval the value is).
 pub fn posterior(e: &ValueEvidence, iv: &Interval, prior: Prior) -> Vec<Segment> {
     let b = &e.breakpoints;
-    let from = b.partition_point(|(v, _)| *v <= iv.lo);
-    let to = b.partition_point(|(v, _)| *v < iv.hi);
+    // A breakpoint within rounding of an end is that end: pixels are read in f32, while an
+    // end may be a demonstration's value in full precision.
+    let near = |end: f64| {
+        if end.is_finite() {
+            1e-6 * end.abs().max(1.0)
+        } else {
+            0.0
+        }
+    };
+    let from = b.partition_point(|(v, _)| *v <= iv.lo + near(iv.lo));
+    let to = b.partition_point(|(v, _)| *v < iv.hi - near(iv.hi));
     if from >= to {
         return Vec::new();
     }

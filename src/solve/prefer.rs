@@ -17,8 +17,8 @@
 //! undecided), with the objective reversed into a constraint — a box whose satisfied plus
 //! undecided weight falls short of the target is pruned — and the score as the thing to
 //! maximise: a box's bound is the sum over holes of the best cell score in its range. It
-//! stops at a node budget or the deadline and then returns the best point found, which is
-//! never worse than the point it started from.
+//! stops at a node or work budget or the deadline and then returns the best point found,
+//! which is never worse than the point it started from.
 
 use std::time::Instant;
 
@@ -30,6 +30,10 @@ use super::values::interval;
 
 /// Boxes the search may visit before it settles for the best point found.
 pub const NODE_BUDGET: u64 = 20_000;
+/// Constraint evaluations the search may spend (about 60 ms on this project's 2-core VM):
+/// whole masks make long constraint lists, and there the optimal region is tight enough
+/// that the first boxes already decide; a few clicks make lists of tens of constraints.
+pub const WORK_BUDGET: u64 = 2_000_000;
 
 /// Score of a cell with no posterior weight at all, relative to the best: so unlikely
 /// that any supported alternative wins, yet finite so boxes can still be compared.
@@ -230,15 +234,20 @@ pub fn search(
     }
     let mut stack = vec![(lo, hi, root.list, root.sat, root.unknown)];
     let mut nodes = 0u64;
+    let mut work = all.len() as u64;
     while let Some((lo, hi, list, sat, unknown)) = stack.pop() {
         nodes += 1;
-        if nodes > NODE_BUDGET || Instant::now() >= deadline {
+        work += 2 * list.len() as u64;
+        if nodes > NODE_BUDGET || work > WORK_BUDGET || Instant::now() >= deadline {
             break;
         }
         if sat + unknown < target || bound(&lo, &hi) <= best {
             continue;
         }
         if list.is_empty() {
+            work += (0..c.holes())
+                .map(|h| u64::from(hi[h] - lo[h]) + 1)
+                .sum::<u64>();
             // Every constraint is decided on this box: any cell of each range reaches the
             // same objective, so take each hole's best.
             let point: Vec<u32> = (0..c.holes())
