@@ -14,11 +14,11 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
-use crate::demos::{self, Demo, DemoKind, FeatureVector};
+use crate::demos::{Demo, DemoKind, FeatureVector};
 use crate::diagnostics::Diagnostic;
 use crate::eval::{evaluate, NO_LABEL};
 use crate::ir::{lower, Lowered};
-use crate::learn::{evaluate_demos, pick_preference};
+use crate::learn::evaluate_demos;
 use crate::partial::PartialEvaluator;
 
 #[derive(clap::Args, Debug)]
@@ -56,21 +56,16 @@ pub fn run(args: EvalArgs) -> i32 {
         report(&compiled.sources, &[d], args.format);
         EXIT_INPUT_ERROR
     };
-    let pref = match pick_preference(program, args.preference.as_deref()) {
-        Ok(p) => p,
-        Err(d) => return fail(d),
+    let (pref, demos) = match super::preference_and_demos(
+        &compiled,
+        args.preference.as_deref(),
+        &args.demos,
+        args.format,
+    ) {
+        Ok(found) => found,
+        Err(code) => return code,
     };
-    if !args.demos.exists() {
-        return super::usage_error(&format!(
-            "cannot read {}: no such file",
-            args.demos.display()
-        ));
-    }
     let labels = program.preferences[pref].labels.clone();
-    let demos = match demos::load(&args.demos, &labels) {
-        Ok(d) => d,
-        Err(d) => return fail(d),
-    };
     let scenes = super::scenes::SceneDirs::new(program);
     // Checks every hole has a value and every demonstration fits its scene.
     if let Err(d) = evaluate_demos(program, pref, &demos, &scenes) {

@@ -7,10 +7,9 @@ use serde_json::json;
 
 use super::{report, LibraryArgs, OutputFormat};
 use super::{EXIT_INPUT_ERROR, EXIT_OK, EXIT_USAGE};
-use crate::demos;
 use crate::diagnostics::Diagnostic;
 use crate::fsutil::write_atomic;
-use crate::learn::{learn, pick_preference, LearnOptions, LearnResult};
+use crate::learn::{learn, LearnOptions, LearnResult};
 use crate::solve::{Backend, Interval, Limits};
 use crate::writeback::{number, write_back};
 
@@ -76,19 +75,14 @@ pub fn run(args: LearnArgs) -> i32 {
         EXIT_INPUT_ERROR
     };
     let program = &compiled.checked.program;
-    let pref = match pick_preference(program, args.preference.as_deref()) {
-        Ok(p) => p,
-        Err(d) => return fail(d),
-    };
-    if !args.demos.exists() {
-        return super::usage_error(&format!(
-            "cannot read {}: no such file",
-            args.demos.display()
-        ));
-    }
-    let demos = match demos::load(&args.demos, &program.preferences[pref].labels) {
-        Ok(d) => d,
-        Err(d) => return fail(d),
+    let (pref, demos) = match super::preference_and_demos(
+        &compiled,
+        args.preference.as_deref(),
+        &args.demos,
+        args.format,
+    ) {
+        Ok(found) => found,
+        Err(code) => return code,
     };
     let options = LearnOptions {
         backend: match args.solver {

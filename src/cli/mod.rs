@@ -202,6 +202,31 @@ pub fn checked_program(
     Ok(compiled)
 }
 
+/// The preference to work on (the only one, or `preference`) and the demonstrations of
+/// `demos` for it: what `learn`, `query` and `eval` start from. On failure the problem is
+/// reported and the exit code returned (2 for a missing file, 1 for invalid contents).
+pub fn preference_and_demos(
+    compiled: &Compiled,
+    preference: Option<&str>,
+    demos: &Path,
+    format: OutputFormat,
+) -> Result<(usize, Vec<crate::demos::Demo>), i32> {
+    let fail = |d: Diagnostic| {
+        report(&compiled.sources, &[d], format);
+        EXIT_INPUT_ERROR
+    };
+    let program = &compiled.checked.program;
+    let pref = crate::learn::pick_preference(program, preference).map_err(fail)?;
+    if !demos.exists() {
+        return Err(usage_error(&format!(
+            "cannot read {}: no such file",
+            demos.display()
+        )));
+    }
+    let loaded = crate::demos::load(demos, &program.preferences[pref].labels).map_err(fail)?;
+    Ok((pref, loaded))
+}
+
 /// A preference of a checked program lowered to the IR, with a value for every hole it
 /// uses (learned, or given in `overrides`): what `run` and `explain` evaluate.
 pub struct Runnable {

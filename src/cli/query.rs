@@ -11,11 +11,9 @@ use std::time::Duration;
 use serde_json::json;
 
 use super::{report, LibraryArgs, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK};
-use crate::demos;
 use crate::diagnostics::Diagnostic;
 use crate::learn::{
-    demonstrated_scenes, learn, pick_preference, query, LearnOptions, LearnResult, Proposal,
-    QueryOptions,
+    demonstrated_scenes, learn, query, LearnOptions, LearnResult, Proposal, QueryOptions,
 };
 use crate::solve::Limits;
 use crate::writeback::number;
@@ -55,26 +53,21 @@ pub fn run(args: QueryArgs) -> i32 {
         EXIT_INPUT_ERROR
     };
     let program = &compiled.checked.program;
-    let pref = match pick_preference(program, args.preference.as_deref()) {
-        Ok(p) => p,
-        Err(d) => return fail(d),
+    let (pref, demos) = match super::preference_and_demos(
+        &compiled,
+        args.preference.as_deref(),
+        &args.demos,
+        args.format,
+    ) {
+        Ok(found) => found,
+        Err(code) => return code,
     };
-    if !args.demos.exists() {
-        return super::usage_error(&format!(
-            "cannot read {}: no such file",
-            args.demos.display()
-        ));
-    }
     if let Some(missing) = args.scenes.iter().find(|s| !s.is_dir()) {
         return super::usage_error(&format!(
             "cannot read the scene {}: no such directory",
             missing.display()
         ));
     }
-    let demos = match demos::load(&args.demos, &program.preferences[pref].labels) {
-        Ok(d) => d,
-        Err(d) => return fail(d),
-    };
     let options = LearnOptions {
         limits: Limits {
             time: Duration::from_secs_f64(args.time_limit.max(0.001)),

@@ -16,10 +16,9 @@ use crate::check::types::Type;
 use crate::demos::{Demo, DemoKind};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::evaluate;
-use crate::fsutil::write_atomic;
 use crate::ir::lower;
 use crate::learn::{query, LearnResult, QueryOptions};
-use crate::render::{mark, overlay, png_bytes};
+use crate::render::{mark, overlay};
 use crate::writeback::number;
 
 /// A pixel `:ask` proposed, waiting for its label.
@@ -88,20 +87,9 @@ impl Session {
             values[h.id] = Some(h.value);
         }
         let map = evaluate(&lowered, scene.as_ref(), &values).map_err(fail)?;
-        let io = |what: String| Reported::bare(Diagnostic::error(codes::SCENE_IO, what));
-        std::fs::create_dir_all(&self.options.out_dir).map_err(|e| {
-            io(format!(
-                "cannot create {}: {e}",
-                self.options.out_dir.display()
-            ))
-        })?;
-        self.shows += 1;
-        let path = self.options.out_dir.join(format!("ask-{}.png", self.shows));
         let mut image = overlay(scene.image(), &map, 0.45);
         mark(&mut image, p.x, p.y);
-        let bytes = png_bytes(&image).map_err(|e| io(format!("cannot encode the preview: {e}")))?;
-        write_atomic(&path, &bytes)
-            .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
+        let path = self.write_preview("ask", &image)?;
         let labels = lowered.labels.join(", ");
         let question = format!(
             "Which label does ({}, {}) have? The program guesses {}; the answer pins down {}.\n\

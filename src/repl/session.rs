@@ -72,7 +72,7 @@ pub struct Session {
     pub(super) scenes: SceneDirs,
     pub(super) demos: Vec<Demo>,
     preference: Option<String>,
-    pub(super) shows: usize,
+    shows: usize,
     /// `:quit` was refused because of unsaved changes; a second one leaves.
     quit_warned: bool,
     /// The question `:ask` is waiting for an answer to.
@@ -585,22 +585,7 @@ impl Session {
         let lowered = lower(program, pref).map_err(fail)?;
         let holes = hole_values(&program.holes, &lowered, &[]).map_err(fail)?;
         let map = evaluate(&lowered, scene.as_ref(), &holes).map_err(fail)?;
-        let io = |what: String| Reported::bare(Diagnostic::error(codes::SCENE_IO, what));
-        std::fs::create_dir_all(&self.options.out_dir).map_err(|e| {
-            io(format!(
-                "cannot create {}: {e}",
-                self.options.out_dir.display()
-            ))
-        })?;
-        self.shows += 1;
-        let path = self
-            .options
-            .out_dir
-            .join(format!("overlay-{}.png", self.shows));
-        let bytes = png_bytes(&overlay(scene.image(), &map, 0.45))
-            .map_err(|e| io(format!("cannot encode the overlay: {e}")))?;
-        write_atomic(&path, &bytes)
-            .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
+        let path = self.write_preview("overlay", &overlay(scene.image(), &map, 0.45))?;
         let shares: Vec<String> = map
             .shares()
             .iter()
@@ -617,6 +602,30 @@ impl Session {
             ),
             map,
         }])
+    }
+
+    /// Writes a preview image as `NAME-N.png` in the output directory (N counts previews).
+    pub(super) fn write_preview(
+        &mut self,
+        name: &str,
+        image: &image::RgbImage,
+    ) -> Result<PathBuf, Reported> {
+        let io = |what: String| Reported::bare(Diagnostic::error(codes::SCENE_IO, what));
+        std::fs::create_dir_all(&self.options.out_dir).map_err(|e| {
+            io(format!(
+                "cannot create {}: {e}",
+                self.options.out_dir.display()
+            ))
+        })?;
+        self.shows += 1;
+        let path = self
+            .options
+            .out_dir
+            .join(format!("{name}-{}.png", self.shows));
+        let bytes = png_bytes(image).map_err(|e| io(format!("cannot encode {name}: {e}")))?;
+        write_atomic(&path, &bytes)
+            .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
+        Ok(path)
     }
 
     // ------------------------------------------------------------------ demonstrations

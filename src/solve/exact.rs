@@ -65,11 +65,11 @@ struct Frame {
 }
 
 /// What a box leaves of a parent's work list.
-struct Refined {
-    list: Vec<u32>,
-    sat: u64,
-    unknown: u64,
-    hard_false: bool,
+pub(super) struct Refined {
+    pub list: Vec<u32>,
+    pub sat: u64,
+    pub unknown: u64,
+    pub hard_false: bool,
 }
 
 pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
@@ -204,7 +204,9 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     outcome
 }
 
-fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
+/// The constraints of `list` the box `lo..=hi` leaves undecided, and the weight of those it
+/// satisfies.
+pub(super) fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
     let one = |chunk: &[u32]| {
         let mut r = Refined {
             list: Vec::new(),

@@ -22,6 +22,7 @@
 
 use std::time::Instant;
 
+use super::exact::refine;
 use super::grid::{Compiled, Kind, Tri};
 use super::posterior::stated_factor;
 use super::problem::ValueEvidence;
@@ -295,41 +296,6 @@ pub fn search(
         stack.extend(children.into_iter().map(|(_, f)| f));
     }
     best_point
-}
-
-struct Refined {
-    list: Vec<u32>,
-    sat: u64,
-    unknown: u64,
-    hard_false: bool,
-}
-
-fn refine(c: &Compiled, list: &[u32], lo: &[u32], hi: &[u32]) -> Refined {
-    let mut r = Refined {
-        list: Vec::new(),
-        sat: 0,
-        unknown: 0,
-        hard_false: false,
-    };
-    for &i in list {
-        let con = c.cons[i as usize];
-        match c.eval3(con.root, lo, hi) {
-            Tri::True if !con.hard => r.sat += con.weight,
-            Tri::True => {}
-            Tri::False if con.hard => {
-                r.hard_false = true;
-                return r;
-            }
-            Tri::False => {}
-            Tri::Unknown => {
-                r.list.push(i);
-                if !con.hard {
-                    r.unknown += con.weight;
-                }
-            }
-        }
-    }
-    r
 }
 
 /// The hole and cell to split at: the first undecided atom of the first undecided
