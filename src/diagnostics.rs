@@ -260,6 +260,9 @@ pub mod codes {
         DUPLICATE_CLASS = "E0208" "duplicate-class";
         NOT_CALLABLE = "E0209" "not-callable";
         IMPORT_ERROR = "E0210" "import-error";
+        LIBRARY_EXISTS = "E0211" "library-file-exists";
+        CONCEPTS_TOO_DEEP = "E0212" "concepts-nested-too-deep";
+        IMPORTS_TOO_DEEP = "E0213" "imports-nested-too-deep";
         TYPE_MISMATCH = "E0301" "type-mismatch";
         UNIT_MISMATCH = "E0302" "unit-mismatch";
         HOLE_TYPE_CONFLICT = "E0303" "hole-type-conflict";
@@ -278,6 +281,7 @@ pub mod codes {
         SCENE_INVALID = "E0602" "scene-invalid";
         SCENE_SIZE_MISMATCH = "E0603" "scene-size-mismatch";
         SCENE_UNKNOWN_CLASS = "E0604" "scene-unknown-class";
+        OUTPUT_NOT_EMPTY = "E0609" "output-not-empty";
         DEMOS_INVALID = "E0701" "demonstrations-invalid";
         UNSATISFIED_DEMOS = "W0702" "unsatisfied-demonstrations";
         SOLVER_TIMEOUT = "W0703" "solver-time-limit";
@@ -287,6 +291,7 @@ pub mod codes {
         MASK_SIZE_MISMATCH = "E0707" "mask-size-mismatch";
         UNCONSTRAINED_HOLE = "W0708" "unconstrained-hole";
         STATED_VALUE_CONTRADICTED = "W0709" "stated-value-contradicted";
+        SOLVER_MEMORY = "W0710" "solver-memory-limit";
         UNFILLED_HOLES = "E0801" "unfilled-holes";
         UNSUPPORTED_FEATURE = "E0802" "unsupported-feature";
         AMBIGUOUS_PREFERENCE = "E0803" "ambiguous-preference";

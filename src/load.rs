@@ -202,8 +202,16 @@ struct Loader<'r> {
     resolver: &'r dyn Resolver,
 }
 
+/// Imports may chain this deep (`a` imports `b` imports `c` …): loading recurses along the
+/// chain, and no real library nests anywhere near this.
+pub const MAX_IMPORT_DEPTH: usize = 64;
+
 impl Loader<'_> {
     fn load(&mut self, module: ModuleText) -> FileId {
+        self.load_at(module, 0)
+    }
+
+    fn load_at(&mut self, module: ModuleText, depth: usize) -> FileId {
         if let Some(file) = self.loaded.get(&module.key) {
             return *file;
         }
@@ -213,9 +221,24 @@ impl Loader<'_> {
         self.diagnostics.extend(parsed.diagnostics.iter().cloned());
         for item in &parsed.module.items {
             let Item::Import(import) = item else { continue };
+            if depth + 1 > MAX_IMPORT_DEPTH {
+                self.diagnostics.push(
+                    Diagnostic::error(
+                        codes::IMPORTS_TOO_DEEP,
+                        format!("imports chain more than {MAX_IMPORT_DEPTH} modules deep"),
+                    )
+                    .at(
+                        file,
+                        import.span.clone(),
+                        "this import goes one module too deep",
+                    )
+                    .with_hint("import the modules you need from fewer levels"),
+                );
+                continue;
+            }
             match self.resolver.resolve(module.dir.as_deref(), &import.target) {
                 Ok(dependency) => {
-                    self.load(dependency);
+                    self.load_at(dependency, depth + 1);
                 }
                 Err(reason) => self.diagnostics.push(
                     Diagnostic::error(codes::UNKNOWN_IMPORT, "this import cannot be found")

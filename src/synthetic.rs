@@ -70,7 +70,7 @@ pub fn make_demos(
                 let bytes = png_bytes(&label_png(&sparse)).map_err(|e| {
                     Diagnostic::error(codes::SCENE_IO, format!("cannot encode a mask: {e}"))
                 })?;
-                write_atomic(&dir.join(&mask), &bytes).map_err(|e| {
+                let _ = write_atomic(&dir.join(&mask), &bytes).map_err(|e| {
                     Diagnostic::error(codes::SCENE_IO, format!("cannot write {mask}: {e}"))
                 })?;
                 demos.push(DemoSpec {

@@ -1,11 +1,14 @@
 //! Writing learned values back into a program's text.
 //!
 //! The rules keep their holes; anonymous `?` become their canonical names (`?_1`, …) so
-//! that later edits cannot renumber them; every `learned` block (with the doc comment just
-//! above it) is replaced by one block at the end of the file listing each hole's value,
-//! its optimal interval and the demonstrations it came from. Values of holes that were not
-//! learned this time (e.g. of another preference) are kept. The result is formatted and
-//! re-checked before it is returned, so a caller never writes a program that does not check.
+//! that later edits cannot renumber them. The first `learned` block (with the doc comment
+//! just above it) is replaced in place by one block listing each hole's value, its optimal
+//! interval and the demonstrations it came from; any further blocks are removed; with no
+//! block, the new one goes at the end of the file. Nothing else in the text changes — its
+//! layout and comments are the author's — and the new block is in the formatter's layout.
+//! Values of holes that were not learned this time (e.g. of another preference) are kept.
+//! The result is re-checked before it is returned, so a caller never writes a program
+//! that does not check.
 
 use std::collections::BTreeMap;
 
@@ -50,11 +53,19 @@ pub fn write_back(
             }
         }
     }
-    // Old learned blocks go, with their doc comments.
+    // The first old block makes way for the new one; the others go, with their doc comments.
+    let block = formatted_block(&learned_block(holes, values, source, summary))?;
+    let mut placed = false;
     for item in &parsed.module.items {
-        if let Item::Learned(block) = item {
-            let start = doc_start(parsed, text, block.span.start);
-            edits.push((start..block.span.end, String::new()));
+        if let Item::Learned(old) = item {
+            let start = doc_start(parsed, text, old.span.start);
+            let replacement = if placed {
+                String::new()
+            } else {
+                block.trim_end().to_string()
+            };
+            placed = true;
+            edits.push((start..old.span.end, replacement));
         }
     }
     edits.sort_by_key(|(r, _)| r.start);
@@ -69,19 +80,13 @@ pub fn write_back(
         at = range.end;
     }
     out.push_str(&text[at..]);
-    let block = learned_block(holes, values, source, summary);
-    if !block.is_empty() {
+    if !placed && !block.is_empty() {
+        let kept = out.trim_end_matches(['\n', ' ', '\t']).len();
+        out.truncate(kept);
         out.push_str("\n\n");
         out.push_str(&block);
     }
-    let reparsed = parse_file(0, &out);
-    let formatted = format(&reparsed, &out).ok_or_else(|| {
-        Diagnostic::error(
-            codes::SOLVER_FAILED,
-            "internal error: the learned program does not parse",
-        )
-    })?;
-    let check = crate::load::compile_str("learned.syn", &formatted);
+    let check = crate::load::compile_str("learned.syn", &out);
     if check.has_errors() {
         // Imports relative to the file may not resolve from memory; only report
         // problems the rewrite could have caused.
@@ -98,7 +103,20 @@ pub fn write_back(
             ));
         }
     }
-    Ok(formatted)
+    Ok(out)
+}
+
+/// The block in the formatter's layout (aligned columns), ending with one newline.
+fn formatted_block(block: &str) -> Result<String, Diagnostic> {
+    if block.is_empty() {
+        return Ok(String::new());
+    }
+    format(&parse_file(0, block), block).ok_or_else(|| {
+        Diagnostic::error(
+            codes::SOLVER_FAILED,
+            "internal error: the learned block does not parse",
+        )
+    })
 }
 
 /// Start of the `///` comment lines directly above `start` (or `start` itself).

@@ -86,7 +86,10 @@ fn golden_files_cover_the_front_end_codes() {
             .parse::<u32>()
             .map(|n| n <= 5)
             .unwrap_or(false);
-        if front_end && code.id != "E0100" && code.id != "W0503" && code.id != "E0210" {
+        // Not shown by a one-file golden case: E0211 is the CLI's (tests/hostile_writes.rs),
+        // E0213 needs a chain of 65 files (tests/hostile_limits.rs).
+        let elsewhere = ["E0100", "W0503", "E0210", "E0211", "E0213"];
+        if front_end && !elsewhere.contains(&code.id) {
             assert!(
                 all.contains(&format!("[{}/{}]", code.id, code.name)),
                 "no golden case shows {} ({})",

@@ -46,6 +46,13 @@ enum Global {
 }
 
 /// Checks a program made of `modules` (dependencies first, the root file last).
+/// The depth of a concept refused for nesting too deep, and of those that call it.
+const TOO_DEEP: usize = usize::MAX;
+
+/// Concepts may call each other this deep (a chain `a` → `b` → `c` …): checking, lowering
+/// and explaining inline a concept by recursion, one level per call.
+pub const MAX_CONCEPT_DEPTH: usize = 256;
+
 pub fn check(modules: &[ModuleInput<'_>]) -> Checked {
     let root = modules.last().map(|m| m.file).unwrap_or(0);
     let numbered: Vec<(FileId, &Module)> = modules.iter().map(|m| (m.file, m.module)).collect();
@@ -298,21 +305,40 @@ impl<'a> Checker<'a> {
 
     // ------------------------------------------------------------------ concepts
 
-    /// Checks concept bodies callees first; a cycle of calls is an error at the call
+    /// Checks concept bodies callees first (concept chains deeper than [`MAX_CONCEPT_DEPTH`]
+    /// are errors); a cycle of calls is an error at the call
     /// that closes it.
     fn check_concepts(&mut self) {
         let n = self.concepts.len();
         let mut state = vec![Visit::New; n];
+        let mut depth = vec![0usize; n];
         for id in 0..n {
-            self.visit_concept(id, &mut state, &mut Vec::new());
+            self.visit_concept(id, &mut state, &mut Vec::new(), &mut depth);
         }
     }
 
-    fn visit_concept(&mut self, id: ConceptId, state: &mut [Visit], stack: &mut Vec<ConceptId>) {
+    /// `depth[c]`: the longest chain of calls from concept `c` down (1 for a concept that
+    /// calls none). Every later pass inlines concepts by recursion, one level per call, so
+    /// a chain longer than [`MAX_CONCEPT_DEPTH`] is refused at the concept that makes it
+    /// too long; it and its callers get [`TOO_DEEP`], and only the first is reported.
+    fn visit_concept(
+        &mut self,
+        id: ConceptId,
+        state: &mut [Visit],
+        stack: &mut Vec<ConceptId>,
+        depth: &mut [usize],
+    ) {
         match state[id] {
             Visit::Done => return,
             Visit::Active => return,
             Visit::New => {}
+        }
+        if stack.len() >= MAX_CONCEPT_DEPTH {
+            // Callees first would recurse deeper than any program may nest.
+            state[id] = Visit::Done;
+            self.too_deep(id);
+            depth[id] = TOO_DEEP;
+            return;
         }
         state[id] = Visit::Active;
         stack.push(id);
@@ -345,7 +371,7 @@ impl<'a> Checker<'a> {
                         .with_hint("express the condition without calling the concept from itself"),
                     );
                 }
-                Visit::New => self.visit_concept(callee, state, stack),
+                Visit::New => self.visit_concept(callee, state, stack, depth),
                 Visit::Done => {}
             }
         }
@@ -355,6 +381,24 @@ impl<'a> Checker<'a> {
             self.concepts[id].ret = Type::Error;
             return;
         }
+        let deepest = self
+            .concept_calls(&ast.body)
+            .iter()
+            .map(|(callee, _)| depth[*callee])
+            .max()
+            .unwrap_or(0);
+        if deepest == TOO_DEEP {
+            // A callee was refused already: so is this one, without saying it again.
+            self.concepts[id].ret = Type::Error;
+            depth[id] = TOO_DEEP;
+            return;
+        }
+        if deepest + 1 > MAX_CONCEPT_DEPTH {
+            self.too_deep(id);
+            depth[id] = TOO_DEEP;
+            return;
+        }
+        depth[id] = deepest + 1;
         let params = self.concepts[id].params.clone();
         let scope = Scope {
             file,
@@ -376,6 +420,31 @@ impl<'a> Checker<'a> {
             declared
         };
         self.concepts[id].body = Some(body);
+    }
+
+    fn too_deep(&mut self, id: ConceptId) {
+        self.concepts[id].ret = Type::Error;
+        // One chain too deep is one mistake, however many concepts it runs through.
+        if self
+            .diagnostics
+            .iter()
+            .any(|d| d.code == codes::CONCEPTS_TOO_DEEP)
+        {
+            return;
+        }
+        let origin = self.concepts[id].origin.clone();
+        self.diagnostics.push(
+            Diagnostic::error(
+                codes::CONCEPTS_TOO_DEEP,
+                format!(
+                    "concept `{}` calls concepts more than {MAX_CONCEPT_DEPTH} levels deep",
+                    self.concepts[id].name
+                ),
+            )
+            .at(origin.file, origin.span, "one level too deep")
+            .with_note("concepts are inlined into the program, one level per call")
+            .with_hint("flatten the chain: call the concepts you need from fewer levels"),
+        );
     }
 
     /// Calls of concepts in an expression, with the call's span.

@@ -126,8 +126,11 @@ pub fn run(args: ExplainArgs) -> i32 {
                         ))
                     }
                 };
-                if let Err(e) = write_atomic(path, &bytes) {
-                    return super::usage_error(&format!("cannot write {}: {e}", path.display()));
+                match write_atomic(path, &bytes) {
+                    Ok(w) => w.report(path),
+                    Err(e) => {
+                        return super::usage_error(&format!("cannot write {}: {e}", path.display()))
+                    }
                 }
             }
             let rules_text: Vec<String> = program.preferences[pref]

@@ -55,9 +55,14 @@ pub fn run(args: FmtArgs) -> i32 {
         if args.check {
             println!("{}", path.display());
             exit = exit.max(EXIT_INPUT_ERROR);
-        } else if let Err(e) = write_atomic(path, formatted.as_bytes()) {
-            eprintln!("error: cannot write {}: {e}", path.display());
-            exit = exit.max(EXIT_USAGE);
+        } else {
+            match write_atomic(path, formatted.as_bytes()) {
+                Ok(w) => w.report(path),
+                Err(e) => {
+                    eprintln!("error: cannot write {}: {e}", path.display());
+                    exit = exit.max(EXIT_USAGE);
+                }
+            }
         }
     }
     exit

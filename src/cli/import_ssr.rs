@@ -35,8 +35,11 @@ pub fn run(args: ImportSsrArgs) -> i32 {
         "# Demonstrations imported by `synapse import-ssr` from {}\n# (terrain ids mapped to names, 1111 = \"absent\").\n\n{body}",
         args.dir.display()
     );
-    if let Err(e) = write_atomic(&args.output, text.as_bytes()) {
-        return super::usage_error(&format!("cannot write {}: {e}", args.output.display()));
+    match write_atomic(&args.output, text.as_bytes()) {
+        Ok(w) => w.report(&args.output),
+        Err(e) => {
+            return super::usage_error(&format!("cannot write {}: {e}", args.output.display()))
+        }
     }
     eprintln!(
         "wrote {} demonstrations to {}",

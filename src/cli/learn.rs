@@ -34,13 +34,13 @@ pub struct LearnArgs {
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: SolverChoice,
     /// Time limit for the solver, in seconds; the best program found so far is kept.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = super::numbers::seconds)]
     pub time_limit: f64,
-    /// Memory limit for z3, in MB.
-    #[arg(long, default_value_t = 4096)]
+    /// Memory limit for z3, in MB (64 to 1048576).
+    #[arg(long, default_value_t = 4096, value_parser = super::numbers::memory_mb)]
     pub memory_limit: u64,
     /// Weight newer demonstrations more: the weight halves every N demonstrations back.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = super::numbers::positive)]
     pub recency_half_life: Option<f64>,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,
@@ -129,8 +129,9 @@ pub fn run(args: LearnArgs) -> i32 {
         Err(d) => return fail(d),
     };
     if let Some(path) = &target {
-        if let Err(e) = write_atomic(path, text.as_bytes()) {
-            return super::usage_error(&format!("cannot write {}: {e}", path.display()));
+        match write_atomic(path, text.as_bytes()) {
+            Ok(w) => w.report(path),
+            Err(e) => return super::usage_error(&format!("cannot write {}: {e}", path.display())),
         }
     }
     match args.format {

@@ -11,6 +11,7 @@ mod fmt;
 mod import_ssr;
 mod learn;
 mod lsp;
+mod numbers;
 mod perceive;
 mod query;
 mod repl;

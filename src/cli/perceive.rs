@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::{report, OutputFormat, EXIT_INPUT_ERROR, EXIT_OK, EXIT_USAGE};
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{codes, Diagnostic};
 use crate::perceive::{read_image, CameraConfig, PerceiveError, Perceiver, PerceptionConfig};
 use crate::scene::Scene;
 use crate::source::SourceMap;
@@ -16,26 +16,35 @@ pub struct PerceiveArgs {
     /// The models to run and how (see docs/perception.md).
     #[arg(long, value_name = "perception.toml")]
     pub models: PathBuf,
-    /// The scene directory to write (created if needed).
+    /// The scene directory to write (created if needed; a directory that is not empty is
+    /// refused unless --force).
     #[arg(short, long, value_name = "SCENE_DIR")]
     pub output: PathBuf,
+    /// Replace an existing scene directory whole (only a directory holding a scene).
+    #[arg(long)]
+    pub force: bool,
     /// Camera height above the ground in metres (overrides `[camera] height`).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", value_parser = super::numbers::finite)]
     pub camera_height: Option<f32>,
     /// Camera pitch in degrees, positive looks down (overrides `[camera] pitch_deg`).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = super::numbers::finite)]
     pub pitch: Option<f32>,
     /// Camera roll in degrees (overrides `[camera] roll_deg`).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = super::numbers::finite)]
     pub roll: Option<f32>,
     /// Horizontal field of view in degrees, when the focal length is unknown.
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", value_parser = super::numbers::finite)]
     pub hfov: Option<f32>,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,
 }
 
 pub fn run(args: PerceiveArgs) -> i32 {
+    // Before any model runs: a scene must not land among other files.
+    if let Err(d) = check_output(&args.output, args.force) {
+        report(&SourceMap::new(), &[d], args.format);
+        return EXIT_INPUT_ERROR;
+    }
     match perceive(&args) {
         Ok(summary) => {
             match args.format {
@@ -53,6 +62,43 @@ pub fn run(args: PerceiveArgs) -> i32 {
             report(&SourceMap::new(), &[Diagnostic::from(e)], args.format);
             exit
         }
+    }
+}
+
+/// The output directory may be new or empty; with `force` it may also be a scene
+/// directory (it holds `scene.toml`), which is then replaced whole. Anything else is
+/// refused, `force` or not: replacing a directory removes what is in it.
+fn check_output(dir: &std::path::Path, force: bool) -> Result<(), Diagnostic> {
+    let refuse = |message: String| Diagnostic::error(codes::OUTPUT_NOT_EMPTY, message);
+    let Ok(meta) = std::fs::symlink_metadata(dir) else {
+        return Ok(());
+    };
+    if !meta.is_dir() {
+        return Err(refuse(format!(
+            "{} exists and is not a directory",
+            dir.display()
+        )));
+    }
+    let empty = std::fs::read_dir(dir)
+        .map(|mut entries| entries.next().is_none())
+        .unwrap_or(false);
+    if empty {
+        return Ok(());
+    }
+    let is_scene = dir.join(crate::scene::MANIFEST_FILE).is_file();
+    match (force, is_scene) {
+        (true, true) => Ok(()),
+        (false, true) => Err(refuse(format!(
+            "{} already holds a scene; writing into it would mix the new scene with the old one's files",
+            dir.display()
+        ))
+        .with_hint("give --force to replace it whole, or choose a new directory")),
+        (_, false) => Err(refuse(format!(
+            "{} is not empty and holds no scene (no {}); perceive writes only into a new or empty directory, or replaces a scene directory with --force",
+            dir.display(),
+            crate::scene::MANIFEST_FILE
+        ))
+        .with_hint("choose a new directory")),
     }
 }
 
@@ -77,7 +123,14 @@ fn perceive(args: &PerceiveArgs) -> Result<Summary, PerceiveError> {
     let perception = perceiver.perceive(image, &overrides)?;
     let defaulted = perception.camera.defaulted.clone();
     let timings = perception.timings.clone();
-    perception.into_scene()?.write(&args.output)?;
+    let scene = perception.into_scene()?;
+    // The scene is written whole into a fresh directory that then takes the output's
+    // place: no old mask is left behind, and an interrupted write keeps the old scene.
+    crate::fsutil::replace_dir(
+        &args.output,
+        |dir| scene.write(dir).map_err(PerceiveError::from),
+        |e| PerceiveError::io(&args.output, e),
+    )?;
     // Reading the scene back proves that what `run` and `learn` will load is valid.
     let scene = Scene::load(&args.output, None)?;
     Ok(Summary {

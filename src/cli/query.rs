@@ -35,7 +35,7 @@ pub struct QueryArgs {
     #[arg(long)]
     pub preference: Option<String>,
     /// Time limit for learning, in seconds.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = super::numbers::seconds)]
     pub time_limit: f64,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,

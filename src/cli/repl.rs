@@ -21,7 +21,7 @@ pub struct ReplArgs {
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
     /// Time limit for `learn`, in seconds.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = super::numbers::seconds)]
     pub time_limit: f64,
     #[command(flatten)]
     pub lib: LibraryArgs,

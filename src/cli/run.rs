@@ -39,8 +39,11 @@ pub struct RunArgs {
 #[derive(Debug, Clone, Default)]
 pub struct HoleAssignments(pub Vec<(String, f64)>);
 
+/// Values must be finite numbers (a hole's value is a threshold: `nan` would make every
+/// comparison false, `inf` every one decided), each hole named once.
 fn parse_holes(text: &str) -> Result<HoleAssignments, String> {
-    text.split(',')
+    let pairs = text
+        .split(',')
         .filter(|s| !s.trim().is_empty())
         .map(|pair| {
             let (name, value) = pair
@@ -50,10 +53,21 @@ fn parse_holes(text: &str) -> Result<HoleAssignments, String> {
                 .trim()
                 .parse()
                 .map_err(|_| format!("`{value}` is not a number"))?;
+            if !v.is_finite() {
+                return Err(format!(
+                    "`{}` is not a value for a hole: give a finite number",
+                    value.trim()
+                ));
+            }
             Ok((name.trim().trim_start_matches('?').to_string(), v))
         })
-        .collect::<Result<Vec<_>, String>>()
-        .map(HoleAssignments)
+        .collect::<Result<Vec<_>, String>>()?;
+    for (i, (name, _)) in pairs.iter().enumerate() {
+        if pairs[..i].iter().any(|(other, _)| other == name) {
+            return Err(format!("?{name} is given twice"));
+        }
+    }
+    Ok(HoleAssignments(pairs))
 }
 
 pub fn run(args: RunArgs) -> i32 {
@@ -113,6 +127,7 @@ pub fn run(args: RunArgs) -> i32 {
             ))
         })?;
         write_atomic(path, &bytes)
+            .map(|w| w.report(path))
             .map_err(|e| super::usage_error(&format!("cannot write {}: {e}", path.display())))
     };
     if let Some(path) = &args.output {

@@ -56,6 +56,10 @@ pub struct SketchArgs {
     /// Learn the holes of the --define'd concept from these demonstrations (labels true/false).
     #[arg(long, value_name = "FILE")]
     pub concept_demos: Option<PathBuf>,
+    /// Replace a concept-library file that already defines the --define'd concept
+    /// differently (every program importing it changes).
+    #[arg(long)]
+    pub force: bool,
     #[arg(long, value_enum, default_value_t)]
     pub format: OutputFormat,
     #[command(flatten)]
@@ -182,8 +186,11 @@ pub fn run(args: SketchArgs) -> i32 {
         Err(d) => return fail(d),
     };
     if args.write {
-        if let Err(e) = write_atomic(&args.program, update.text.as_bytes()) {
-            return super::usage_error(&format!("cannot write {}: {e}", args.program.display()));
+        match write_atomic(&args.program, update.text.as_bytes()) {
+            Ok(w) => w.report(&args.program),
+            Err(e) => {
+                return super::usage_error(&format!("cannot write {}: {e}", args.program.display()))
+            }
         }
     }
     match args.format {
@@ -235,7 +242,8 @@ fn define(
         );
         def = learned;
     }
-    let path = store(lib_dir, &def, domain)?;
+    let (path, written) = store(lib_dir, &def, domain, args.force)?;
+    written.report(&path);
     eprintln!("stored concept `{}` in {}", def.name, path.display());
     Ok(())
 }
@@ -454,8 +462,9 @@ pub fn learn_from_sentences(args: &LearnArgs) -> i32 {
         args.output.clone()
     };
     if let Some(p) = &target {
-        if let Err(e) = write_atomic(p, run.program.as_bytes()) {
-            return super::usage_error(&format!("cannot write {}: {e}", p.display()));
+        match write_atomic(p, run.program.as_bytes()) {
+            Ok(w) => w.report(p),
+            Err(e) => return super::usage_error(&format!("cannot write {}: {e}", p.display())),
         }
     }
     match args.format {

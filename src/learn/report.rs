@@ -19,15 +19,27 @@ fn unit(ty: Type) -> &'static str {
 pub fn warnings(result: &LearnResult, time_limit: f64) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     if !result.solution.optimal {
-        out.push(
+        let memory = result
+            .solution
+            .stats
+            .z3_reason
+            .as_deref()
+            .is_some_and(|r| r.contains("memory"));
+        out.push(if memory {
+            Diagnostic::warning(
+                codes::SOLVER_MEMORY,
+                "the solver stopped at its memory limit; this is the best program found so far",
+            )
+            .with_hint("raise --memory-limit for a proven optimum")
+        } else {
             Diagnostic::warning(
                 codes::SOLVER_TIMEOUT,
                 format!(
                     "the solver stopped at its time limit ({time_limit} s); this is the best program found so far"
                 ),
             )
-            .with_hint("raise --time-limit for a proven optimum"),
-        );
+            .with_hint("raise --time-limit for a proven optimum")
+        });
     }
     out.extend(result.conflicts.iter().map(|c| c.diagnostic()));
     let missed: Vec<&str> = result

@@ -64,7 +64,8 @@ fn materialise(module: &str) -> Option<Uri> {
     let path = dir.join(format!("{module}.syn"));
     let current = std::fs::read(&path).ok();
     if current.as_deref() != Some(text.as_bytes()) {
-        write_atomic(&path, text.as_bytes()).ok()?;
+        // The server's own cache of the standard library: nothing else names these files.
+        let _ = write_atomic(&path, text.as_bytes()).ok()?;
     }
     super::uri::from_path(&path)
 }

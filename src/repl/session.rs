@@ -453,7 +453,7 @@ impl Session {
                 "the program has no file yet: `:save FILE`".into(),
             )]);
         };
-        write_atomic(&path, self.text.as_bytes()).map_err(|e| {
+        let written = write_atomic(&path, self.text.as_bytes()).map_err(|e| {
             Reported::bare(Diagnostic::error(
                 codes::SCENE_IO,
                 format!("cannot write {}: {e}", path.display()),
@@ -466,7 +466,9 @@ impl Session {
             // Diagnostics should name the file the program now lives in.
             self.compiled = self.module().compile();
         }
-        Ok(vec![Output::Text(format!("saved {}", path.display()))])
+        let mut out = vec![Output::Text(format!("saved {}", path.display()))];
+        out.extend(written.note(&path).map(Output::Text));
+        Ok(out)
     }
 
     fn quit(&mut self, force: bool) -> Output {
@@ -623,7 +625,8 @@ impl Session {
             .out_dir
             .join(format!("{name}-{}.png", self.shows));
         let bytes = png_bytes(image).map_err(|e| io(format!("cannot encode {name}: {e}")))?;
-        write_atomic(&path, &bytes)
+        // Previews are the session's own files: no other names to keep in step with.
+        let _ = write_atomic(&path, &bytes)
             .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
         Ok(path)
     }
@@ -723,17 +726,19 @@ impl Session {
 
     fn save_demos(&self, file: &Path) -> Result<Vec<Output>, Reported> {
         let text = super::demo_file::to_toml(&self.demos).map_err(Reported::bare)?;
-        write_atomic(file, text.as_bytes()).map_err(|e| {
+        let written = write_atomic(file, text.as_bytes()).map_err(|e| {
             Reported::bare(Diagnostic::error(
                 codes::DEMOS_INVALID,
                 format!("cannot write {}: {e}", file.display()),
             ))
         })?;
-        Ok(vec![Output::Text(format!(
+        let mut out = vec![Output::Text(format!(
             "saved {} demonstrations to {}",
             self.demos.len(),
             file.display()
-        ))])
+        ))];
+        out.extend(written.note(file).map(Output::Text));
+        Ok(out)
     }
 
     // ------------------------------------------------------------------ learning
@@ -803,6 +808,9 @@ impl Session {
         );
         let text = write_back(&self.compiled, &values, "repl", &summary)
             .map_err(|d| self.reported(vec![d]))?;
+        // The session's text is assembled from what was typed, not laid out by a person:
+        // it is kept in the formatter's layout (a file's own layout is kept by `learn`).
+        let text = crate::format::format(&parse_file(0, &text), &text).unwrap_or(text);
         let out = self.set_text(text);
         self.dirty = true;
         Ok(out)

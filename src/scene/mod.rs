@@ -39,6 +39,7 @@ pub use geometry::{
     GroundGrid, PolarGrid, FRONTAL_COLUMNS_PER_BIN, FRONTAL_RANGE_BIN_M, MAX_GRID_CELLS,
     MIN_CELL_M, NO_CELL,
 };
+pub use load::MANIFEST_FILE;
 pub use parts::{SceneParts, MAX_PIXELS};
 
 use geometry::Geometry;

@@ -147,5 +147,9 @@ where
 
 /// [`crate::fsutil::write_atomic`], with the scene's error type.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
-    crate::fsutil::write_atomic(path, bytes).map_err(|e| SceneError::io(path, e))
+    // A scene directory is the command's own output; its files have no other names to
+    // keep in step with.
+    crate::fsutil::write_atomic(path, bytes)
+        .map(|_| ())
+        .map_err(|e| SceneError::io(path, e))
 }

@@ -254,8 +254,18 @@ pub fn check_definition(def: &Definition, domain: &DomainInfo) -> Result<(), Dia
     Ok(())
 }
 
-/// Checks `def` and writes it to `dir/NAME.syn` (creating `dir`); returns the path.
-pub fn store(dir: &Path, def: &Definition, domain: &DomainInfo) -> Result<PathBuf, Diagnostic> {
+/// Checks `def` and writes it to `dir/NAME.syn` (creating `dir`); returns the path and
+/// what the write noticed (other hard links of a replaced file).
+///
+/// Every program that imports the concept changes with the file, so a file that exists
+/// with other content is replaced only with `force`; without it the error shows the
+/// definition there and the one that would replace it. The same text again is a no-op.
+pub fn store(
+    dir: &Path,
+    def: &Definition,
+    domain: &DomainInfo,
+    force: bool,
+) -> Result<(PathBuf, crate::fsutil::Written), Diagnostic> {
     check_definition(def, domain)?;
     let io = |e: std::io::Error, path: &Path| {
         Diagnostic::error(
@@ -265,8 +275,26 @@ pub fn store(dir: &Path, def: &Definition, domain: &DomainInfo) -> Result<PathBu
     };
     std::fs::create_dir_all(dir).map_err(|e| io(e, dir))?;
     let path = dir.join(format!("{}.syn", def.name));
-    write_atomic(&path, def.text.as_bytes()).map_err(|e| io(e, &path))?;
-    Ok(path)
+    if let Ok(old) = std::fs::read_to_string(&path) {
+        if old == def.text {
+            return Ok((path, crate::fsutil::Written::default()));
+        }
+        if !force {
+            return Err(Diagnostic::error(
+                codes::LIBRARY_EXISTS,
+                format!(
+                    "the concept library already has {}, and every program that imports `{}` would change with it",
+                    path.display(),
+                    def.name
+                ),
+            )
+            .with_note(format!("it holds:\n{}", old.trim_end()))
+            .with_note(format!("it would hold:\n{}", def.text.trim_end()))
+            .with_hint("give --force to replace it, or choose another name"));
+        }
+    }
+    let written = write_atomic(&path, def.text.as_bytes()).map_err(|e| io(e, &path))?;
+    Ok((path, written))
 }
 
 /// Learns the holes of a zero-parameter concept definition from demonstrations labelled
@@ -434,7 +462,7 @@ mod tests {
             .is_empty());
         let def =
             parse_define("is_shaded = distance_to(tree) < 2 m", Some("in the shade")).unwrap();
-        let path = store(dir.path(), &def, &domain()).unwrap();
+        let (path, _) = store(dir.path(), &def, &domain(), false).unwrap();
         assert_eq!(path, dir.path().join("is_shaded.syn"));
         let sigs = load_library(dir.path()).unwrap();
         assert_eq!(sigs.len(), 1);

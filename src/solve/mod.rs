@@ -190,6 +190,7 @@ fn solve_with_z3(
         None
     };
     let answer = z3_backend::solve_z3(problem, compiled.as_ref(), deadline, memory_mb)?;
+    let reason = answer.reason.clone();
     match (&compiled, answer.cells, answer.values) {
         (Some(c), Some(mut cells), _) => {
             // A model read after an interruption is not guaranteed to respect the bounds.
@@ -198,6 +199,7 @@ fn solve_with_z3(
             }
             let z3_key = profile::objective(c, &cells);
             let mut stats = stats_of(c);
+            stats.z3_reason = reason;
             stats.z3_objective = Some(profile::soft_part(z3_key).saturating_add(c.always_weight));
             // A non-optimal model is improved coordinate-wise before it is reported.
             let point = if answer.optimal {
@@ -221,12 +223,16 @@ fn solve_with_z3(
                 point,
                 optimal: false,
                 backend: Backend::Z3,
-                stats: stats_of(c),
+                stats: Stats {
+                    z3_reason: reason,
+                    ..stats_of(c)
+                },
             };
             Ok(finish(problem, c, found, deadline, guide))
         }
         (None, _, values) => {
             let stats = Stats {
+                z3_reason: reason,
                 constraints: problem.soft.len(),
                 ..Stats::default()
             };

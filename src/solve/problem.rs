@@ -307,6 +307,8 @@ pub struct Stats {
     pub nodes: u64,
     /// Objective of z3's own model before post-processing, when z3 ran and answered.
     pub z3_objective: Option<u64>,
+    /// Why z3 stopped early, in its words, when it did ("max. memory exceeded", "canceled").
+    pub z3_reason: Option<String>,
     pub elapsed: Duration,
 }
 

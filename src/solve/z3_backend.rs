@@ -45,6 +45,8 @@ pub struct Z3Answer {
     pub cells: Option<Vec<u32>>,
     /// True when z3 answered `sat` before the deadline (its model is then optimal).
     pub optimal: bool,
+    /// Why z3 stopped without an answer, in its words ("canceled", "max. memory exceeded").
+    pub reason: Option<String>,
 }
 
 pub fn solve_z3(
@@ -103,12 +105,16 @@ pub fn solve_z3(
     if result == SatResult::Unsat {
         return Err(SolveError::Infeasible);
     }
+    let reason = (result == SatResult::Unknown)
+        .then(|| opt.get_reason_unknown())
+        .flatten();
     let model = opt.get_model();
     let Some(model) = model else {
         return Ok(Z3Answer {
             values: None,
             cells: None,
             optimal: false,
+            reason,
         });
     };
     let values: Vec<f64> = holes.iter().map(|h| model_value(&model, h)).collect();
@@ -126,6 +132,7 @@ pub fn solve_z3(
         values: Some(values),
         cells,
         optimal,
+        reason,
     })
 }
 
