@@ -9,7 +9,9 @@
 //!
 //! Invariants: positions cross the protocol as UTF-16 columns and are converted in one
 //! place ([`position`]); nothing in a handler panics on user text, and a handler that
-//! panics anyway answers with an error instead of ending the session ([`server`]).
+//! panics anyway answers with an error instead of ending the session ([`server`]); input
+//! that is not a message (bad framing, bad JSON, a body over 64 MiB) is answered with a
+//! JSON-RPC error and skipped, never ending the session either ([`framing`], [`wire`]).
 //!
 //! One idea per module: [`document`] (text and its check), [`lookup`] (what is under
 //! the cursor), [`diagnostics`], [`hover`], [`definition`], [`completion`],
@@ -23,6 +25,7 @@ pub mod describe;
 pub mod diagnostics;
 pub mod document;
 pub mod formatting;
+pub mod framing;
 pub mod hover;
 pub mod locations;
 pub mod lookup;
@@ -35,22 +38,13 @@ pub mod server;
 pub mod stdlib_files;
 pub mod symbols;
 pub mod uri;
-
-use lsp_server::Connection;
+pub mod wire;
 
 use crate::load::FsResolver;
 pub use server::Ended;
 
 /// Serves one session on stdin/stdout until the client says `exit` or goes away.
 pub fn run_stdio(resolver: FsResolver) -> Result<Ended, String> {
-    let (connection, io_threads) = Connection::stdio();
-    let ended = server::serve(&connection, resolver)?;
-    // The writer thread ends when the last sender is gone: drop the connection first.
-    // (On an error the threads are not joined: the reader may be blocked on a stdin the
-    // client never closes, and the process is about to end anyway.)
-    drop(connection);
-    io_threads
-        .join()
-        .map_err(|e| format!("the connection failed: {e}"))?;
-    Ok(ended)
+    let (stdin, stdout) = (std::io::stdin(), std::io::stdout());
+    server::serve(wire::Wire::new(stdin.lock(), stdout.lock()), resolver)
 }

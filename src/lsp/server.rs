@@ -1,4 +1,4 @@
-//! The server loop: LSP messages in, answers and diagnostics out, over one connection.
+//! The server loop: LSP messages in, answers and diagnostics out, over one [`Wire`].
 //!
 //! Single-threaded and synchronous: checking `examples/parking.syn` with its libraries
 //! and publishing the result takes well under a millisecond even in a debug build, so
@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use lsp_server::{Connection, ErrorCode, Message, Notification, Request, RequestId, Response};
+use lsp_server::{ErrorCode, Message, Notification, Request, RequestId, Response};
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
     PublishDiagnostics,
@@ -33,6 +33,7 @@ use super::document::Document;
 use super::overlay::Overlay;
 use super::position::TextLines;
 use super::stdlib_files::StdlibFiles;
+use super::wire::Wire;
 use super::{completion, definition, diagnostics, formatting, hover, locations, symbols};
 use crate::load::FsResolver;
 
@@ -60,10 +61,9 @@ pub fn capabilities() -> ServerCapabilities {
     }
 }
 
-/// Runs the initialisation handshake and then the session on `connection`.
-pub fn serve(connection: &Connection, resolver: FsResolver) -> Result<Ended, String> {
-    let (id, params) = connection
-        .initialize_start()
+/// Runs the initialisation handshake and then the session on `wire`.
+pub fn serve(mut wire: Wire<'_>, resolver: FsResolver) -> Result<Ended, String> {
+    let (id, params) = initialize_request(&mut wire)
         .map_err(|e| format!("the client did not initialise the session: {e}"))?;
     // A client sending capabilities we cannot read still gets a working server, with
     // the plainest choices.
@@ -80,12 +80,9 @@ pub fn serve(connection: &Connection, resolver: FsResolver) -> Result<Ended, Str
     // Answered directly rather than through `initialize_finish`, which would insist
     // that the next message be `initialized`: a client that skips it still gets
     // answers, and `initialized` itself is ignored like any notification we do not need.
-    connection
-        .sender
-        .send(Response::new_ok(id, result).into())
-        .map_err(|_| "the connection to the client closed".to_string())?;
+    wire.send(Response::new_ok(id, result))?;
     let mut server = Server {
-        connection,
+        wire,
         resolver,
         client,
         documents: HashMap::new(),
@@ -95,8 +92,28 @@ pub fn serve(connection: &Connection, resolver: FsResolver) -> Result<Ended, Str
     server.run()
 }
 
-struct Server<'c> {
-    connection: &'c Connection,
+/// Waits for `initialize`. Requests before it are refused as the protocol asks, other
+/// notifications and responses are ignored; `exit` or the end of input ends the wait.
+fn initialize_request(wire: &mut Wire<'_>) -> Result<(RequestId, Value), String> {
+    loop {
+        match wire.receive()? {
+            Some(Message::Request(r)) if r.method == "initialize" => return Ok((r.id, r.params)),
+            Some(Message::Request(r)) => wire.send(Response::new_err(
+                r.id,
+                ErrorCode::ServerNotInitialized as i32,
+                format!("`{}` came before `initialize`", r.method),
+            ))?,
+            Some(Message::Notification(n)) if n.method == "exit" => {
+                return Err("it said `exit` first".to_string())
+            }
+            Some(_) => {}
+            None => return Err("the connection closed first".to_string()),
+        }
+    }
+}
+
+struct Server<'w> {
+    wire: Wire<'w>,
     resolver: FsResolver,
     client: ClientSupport,
     /// Open documents by URI text (a `Uri` hashes by its text anyway).
@@ -113,7 +130,7 @@ struct Failure {
 
 impl Server<'_> {
     fn run(&mut self) -> Result<Ended, String> {
-        while let Ok(message) = self.connection.receiver.recv() {
+        while let Some(message) = self.wire.receive()? {
             match message {
                 Message::Request(request) => self.request(request)?,
                 Message::Notification(n) if n.method == "exit" => {
@@ -131,11 +148,8 @@ impl Server<'_> {
         Ok(Ended::Abruptly)
     }
 
-    fn send(&self, message: impl Into<Message>) -> Result<(), String> {
-        self.connection
-            .sender
-            .send(message.into())
-            .map_err(|_| "the connection to the client closed".to_string())
+    fn send(&mut self, message: impl Into<Message>) -> Result<(), String> {
+        self.wire.send(message)
     }
 
     fn request(&mut self, request: Request) -> Result<(), String> {
@@ -344,7 +358,7 @@ impl Server<'_> {
     }
 
     fn publish(
-        &self,
+        &mut self,
         uri: Uri,
         diagnostics: Vec<lsp_types::Diagnostic>,
         version: Option<i32>,
@@ -413,6 +427,97 @@ fn respond(id: RequestId, answer: Result<Value, Failure>) -> Response {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn framed(body: &str) -> Vec<u8> {
+        format!("Content-Length: {}\r\n\r\n{body}", body.len()).into_bytes()
+    }
+
+    /// Runs a whole session over `input`; returns how it ended and every message sent.
+    fn session(input: &[u8]) -> (Result<Ended, String>, Vec<Value>) {
+        let mut output = Vec::new();
+        let ended = serve(Wire::new(input, &mut output), FsResolver::default());
+        let mut answers = Vec::new();
+        let mut rest = output.as_slice();
+        while !rest.is_empty() {
+            let text = std::str::from_utf8(rest).unwrap();
+            let (length, after) = text
+                .strip_prefix("Content-Length: ")
+                .and_then(|t| t.split_once("\r\n\r\n"))
+                .unwrap();
+            let length: usize = length.parse().unwrap();
+            answers.push(serde_json::from_str(&after[..length]).unwrap());
+            rest = &after.as_bytes()[length..];
+        }
+        (ended, answers)
+    }
+
+    const INITIALIZE: &str =
+        r#"{"jsonrpc":"2.0","id":0,"method":"initialize","params":{"capabilities":{}}}"#;
+    const SHUTDOWN: &str = r#"{"jsonrpc":"2.0","id":1,"method":"shutdown"}"#;
+    const EXIT: &str = r#"{"jsonrpc":"2.0","method":"exit"}"#;
+
+    #[test]
+    fn bad_messages_anywhere_leave_the_session_orderly() {
+        // After a header it cannot use, the reader skips to the next `Content-Length:`:
+        // each of these is refused on its own.
+        let bad = [
+            b"Content-Type: x\r\n\r\n{}".to_vec(),
+            framed("{bad}"),
+            framed("[1,2,3]"),
+            b"Content-Length: 99999999999999\r\n\r\n".to_vec(),
+        ]
+        .concat();
+        let input = [
+            bad.clone(),
+            framed(INITIALIZE),
+            bad,
+            framed(SHUTDOWN),
+            framed(EXIT),
+        ]
+        .concat();
+        let (ended, answers) = session(&input);
+        assert_eq!(ended, Ok(Ended::Orderly));
+        // initialize, shutdown and 8 refusals.
+        assert_eq!(answers.len(), 10, "{answers:?}");
+        let codes: Vec<&Value> = answers.iter().map(|a| &a["error"]["code"]).collect();
+        let refusals = [-32700, -32700, -32600, -32700];
+        assert_eq!(codes[..4], refusals.map(Value::from).each_ref());
+        assert_eq!(answers[4]["id"], 0);
+        assert!(answers[4]["result"]["capabilities"].is_object());
+        assert_eq!(codes[5..9], refusals.map(Value::from).each_ref());
+        assert!(answers[..9]
+            .iter()
+            .all(|a| a["id"] == 0 || a["id"].is_null()));
+        assert_eq!(
+            answers[9],
+            serde_json::json!({"jsonrpc": "2.0", "id": 1, "result": null})
+        );
+    }
+
+    #[test]
+    fn requests_before_initialize_are_refused_and_exit_first_is_an_error() {
+        let hover = r#"{"jsonrpc":"2.0","id":5,"method":"textDocument/hover","params":{}}"#;
+        let input = [
+            framed(hover),
+            framed(INITIALIZE),
+            framed(SHUTDOWN),
+            framed(EXIT),
+        ]
+        .concat();
+        let (ended, answers) = session(&input);
+        assert_eq!(ended, Ok(Ended::Orderly));
+        assert_eq!(answers[0]["id"], 5);
+        assert_eq!(
+            answers[0]["error"]["code"],
+            ErrorCode::ServerNotInitialized as i32
+        );
+        let (ended, _) = session(&framed(EXIT));
+        assert!(ended.unwrap_err().contains("did not initialise"));
+        let (ended, _) = session(b"");
+        assert!(ended.unwrap_err().contains("did not initialise"));
+        // After initialize, the client going away ends the session abruptly.
+        assert_eq!(session(&framed(INITIALIZE)).0, Ok(Ended::Abruptly));
+    }
 
     #[test]
     fn a_panicking_handler_becomes_an_error_answer() {

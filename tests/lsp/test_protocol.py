@@ -86,3 +86,21 @@ def test_invalid_parameters_get_an_error_answer_and_the_session_goes_on(tmp_path
     client.receive()
     client.send({"method": "exit"})
     assert client.wait() == 0
+
+
+def test_bytes_that_are_not_a_message_get_an_error_and_the_session_goes_on(tmp_path):
+    """The raw-framing cases are all in tests/lsp_framing.rs; this is one of them as a
+    Python client sees it."""
+    client = RawClient()
+    client.initialize()
+    client.server.stdin.write(b"Content-Length: 5\r\n\r\n{bad}")
+    client.server.stdin.flush()
+    error = client.receive()
+    assert error["id"] is None and error["error"]["code"] == -32700
+    client.server.stdin.write(b"Content-Length: 99999999999999\r\n\r\n")
+    client.server.stdin.flush()
+    assert "over the limit" in client.receive()["error"]["message"]
+    client.send({"id": 1, "method": "shutdown"})
+    assert client.receive() == {"jsonrpc": "2.0", "id": 1, "result": None}
+    client.send({"method": "exit"})
+    assert client.wait() == 0
