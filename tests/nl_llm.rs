@@ -1,11 +1,13 @@
 //! The LLM backend against a tiny in-process mock of a chat-completions endpoint on
-//! 127.0.0.1: request shape, answer validation, the one retry, and configuration. No test
-//! needs a network beyond loopback.
+//! 127.0.0.1: request shape, answer validation, the one retry, configuration, and hostile
+//! endpoints (answers without end, answers that drip), also through `synapse sketch`. No
+//! test needs a network beyond loopback.
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpListener;
+use std::net::{TcpListener, TcpStream};
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread;
+use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 use synapse::nl::{contingency_vocabulary, ExplanationParser, LlmConfig, LlmParser, NlError};
@@ -30,24 +32,7 @@ fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests, mpsc::Sender<
         let mut open = Vec::new();
         for answer in answers {
             let (mut stream, _) = listener.accept().unwrap();
-            let mut reader = BufReader::new(stream.try_clone().unwrap());
-            let mut head = String::new();
-            let mut length = 0;
-            loop {
-                let mut line = String::new();
-                reader.read_line(&mut line).unwrap();
-                if line == "\r\n" || line.is_empty() {
-                    break;
-                }
-                if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
-                    length = v.trim().parse().unwrap();
-                }
-                head.push_str(&line);
-            }
-            let mut body = vec![0; length];
-            reader.read_exact(&mut body).unwrap();
-            let body: Value = serde_json::from_slice(&body).unwrap();
-            log.lock().unwrap().push((head, body));
+            log.lock().unwrap().push(read_request(&stream));
             let reply = json!({"choices": [{"message": {"role": "assistant", "content": answer}}]})
                 .to_string();
             let response = if chunked {
@@ -71,6 +56,74 @@ fn mock(answers: Vec<String>, chunked: bool) -> (String, Requests, mpsc::Sender<
         drop(open);
     });
     (url, seen, guard)
+}
+
+/// Reads one request from `stream`: its head (request line and headers) and JSON body.
+fn read_request(stream: &TcpStream) -> (String, Value) {
+    let mut reader = BufReader::new(stream);
+    let mut head = String::new();
+    let mut length = 0;
+    loop {
+        let mut line = String::new();
+        reader.read_line(&mut line).unwrap();
+        if line == "\r\n" || line.is_empty() {
+            break;
+        }
+        if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+            length = v.trim().parse().unwrap();
+        }
+        head.push_str(&line);
+    }
+    let mut body = vec![0; length];
+    reader.read_exact(&mut body).unwrap();
+    (head, serde_json::from_slice(&body).unwrap())
+}
+
+/// An endpoint that answers every request with `head`, then feeds the connection with
+/// `rest` until the client hangs up (a write fails).
+fn hostile(head: &'static str, rest: fn(&mut TcpStream) -> std::io::Result<()>) -> String {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!(
+        "http://{}/v1/chat/completions",
+        listener.local_addr().unwrap()
+    );
+    thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(mut stream) = stream else { return };
+            thread::spawn(move || {
+                read_request(&stream);
+                let _ = stream
+                    .write_all(head.as_bytes())
+                    .and_then(|()| rest(&mut stream));
+            });
+        }
+    });
+    url
+}
+
+/// Sends 64 KiB of JSON-looking text after another, without end.
+fn endless(stream: &mut TcpStream) -> std::io::Result<()> {
+    let chunk = "[1,".repeat((64 << 10) / 3);
+    loop {
+        stream.write_all(chunk.as_bytes())?;
+    }
+}
+
+/// Sends one byte every 100 ms, without end: every read succeeds in time.
+fn drip(stream: &mut TcpStream) -> std::io::Result<()> {
+    loop {
+        stream.write_all(b" ")?;
+        thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn parser_with_timeout(url: &str, timeout_secs: u64) -> LlmParser {
+    LlmParser::new(LlmConfig {
+        url: url.to_string(),
+        model: "mock-model".to_string(),
+        key: None,
+        timeout_secs,
+    })
 }
 
 fn parser(url: &str) -> LlmParser {
@@ -206,4 +259,122 @@ fn configuration_from_environment_and_toml() {
     .unwrap();
     assert_eq!((c.key.as_deref(), c.timeout_secs), (Some("k"), 5));
     assert!(LlmConfig::from_toml("model = \"m\"").is_err());
+    assert!(
+        LlmConfig::from_toml("url = \"http://h/v1\"\nmodel = \"m\"\ntimeout_secs = 0").is_err()
+    );
+}
+
+#[test]
+fn an_endless_answer_stops_at_the_size_limit() {
+    let url = hostile(
+        "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\n\r\n",
+        endless,
+    );
+    let started = Instant::now();
+    let err = parser(&url)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap_err();
+    assert!(
+        matches!(&err, NlError::Transport(m) if m.contains("larger than 16 MiB")),
+        "{err:?}"
+    );
+    // Not a hang: the cap is reached in well under the generous bound below.
+    assert!(started.elapsed() < Duration::from_secs(30));
+}
+
+#[test]
+fn a_declared_answer_over_the_size_limit_is_refused_unread() {
+    let url = hostile(
+        "HTTP/1.1 200 OK\r\nContent-Length: 100000000000\r\n\r\n",
+        drip,
+    );
+    let started = Instant::now();
+    let err = parser(&url)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap_err();
+    assert!(
+        matches!(&err, NlError::Transport(m) if m.contains("larger than 16 MiB")),
+        "{err:?}"
+    );
+    // Before the 10 s timeout: the header alone says it.
+    assert!(started.elapsed() < Duration::from_secs(9));
+}
+
+#[test]
+fn the_timeout_bounds_the_whole_request_however_slowly_the_answer_drips() {
+    // Before, the timeout was per read: this answer (100 000 bytes, one per 100 ms) held
+    // the parser for almost three hours against a 1 s timeout.
+    let url = hostile("HTTP/1.1 200 OK\r\nContent-Length: 100000\r\n\r\n", drip);
+    let started = Instant::now();
+    let err = parser_with_timeout(&url, 1)
+        .parse(SENTENCE, &contingency_vocabulary(), None)
+        .unwrap_err();
+    let took = started.elapsed();
+    assert!(
+        matches!(&err, NlError::Transport(m) if m.contains("no complete answer within 1 s")),
+        "{err:?}"
+    );
+    // Transport failures are not retried: one request, one timeout.
+    assert!(
+        took >= Duration::from_millis(900) && took < Duration::from_secs(30),
+        "{took:?}"
+    );
+}
+
+#[test]
+fn the_timeout_comes_from_the_environment() {
+    let with = |timeout: &'static str| {
+        LlmConfig::from_lookup(move |name| match name {
+            "SYNAPSE_LLM_URL" => Some("http://127.0.0.1:9/v1".to_string()),
+            "SYNAPSE_LLM_MODEL" => Some("m".to_string()),
+            "SYNAPSE_LLM_TIMEOUT" => Some(timeout.to_string()),
+            _ => None,
+        })
+    };
+    assert_eq!(with("5").unwrap().unwrap().timeout_secs, 5);
+    assert_eq!(with(" ").unwrap().unwrap().timeout_secs, 60);
+    for bad in ["0", "-1", "1.5", "soon", "99999999999999999999999"] {
+        assert!(
+            matches!(with(bad), Err(NlError::Config(ref m)) if m.contains("SYNAPSE_LLM_TIMEOUT")),
+            "{bad}"
+        );
+    }
+}
+
+/// `synapse sketch` on an example with the LLM backend at `url`.
+fn sketch_with_llm(url: &str) -> (std::process::Output, Duration) {
+    let started = Instant::now();
+    let out = assert_cmd::Command::cargo_bin("synapse")
+        .unwrap()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "sketch",
+            "examples/contingency_sketch.syn",
+            "--says",
+            SENTENCE,
+        ])
+        .env("SYNAPSE_LLM_URL", url)
+        .env("SYNAPSE_LLM_MODEL", "mock-model")
+        .env("SYNAPSE_LLM_TIMEOUT", "1")
+        .env_remove("SYNAPSE_LLM_KEY")
+        .timeout(Duration::from_secs(60))
+        .output()
+        .unwrap();
+    (out, started.elapsed())
+}
+
+#[test]
+fn sketch_gives_up_on_a_dripping_or_endless_endpoint() {
+    let url = hostile("HTTP/1.1 200 OK\r\nContent-Length: 100000\r\n\r\n", drip);
+    let (out, took) = sketch_with_llm(&url);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("no complete answer within 1 s"), "{stderr}");
+    assert!(took < Duration::from_secs(30), "{took:?}");
+
+    let url = hostile("HTTP/1.1 200 OK\r\n\r\n", endless);
+    let (out, _) = sketch_with_llm(&url);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("larger than 16 MiB"), "{stderr}");
 }

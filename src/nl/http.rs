@@ -4,12 +4,15 @@
 //! body of a 2xx answer. It speaks only plain HTTP: `https://` endpoints are refused with a
 //! hint to put a local proxy in front (the crate has no TLS stack). It sends
 //! `Connection: close` and reads until the body is complete (by `Content-Length`, the
-//! chunked terminator, or end of stream). It exists so that the LLM backend needs no HTTP dependency; it is not a
-//! general client (no redirects, no keep-alive).
+//! chunked terminator, or end of stream). The timeout bounds the whole request (connect,
+//! send, receive), and a response may be at most [`MAX_RESPONSE_BYTES`] (16 MiB): an
+//! endpoint that sends slowly or without end is an error, not a hang. It exists so that
+//! the LLM backend needs no HTTP dependency; it is not a general client (no redirects, no
+//! keep-alive).
 
 use std::io::{Read, Write};
 use std::net::{TcpStream, ToSocketAddrs};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::error::NlError;
 
@@ -54,7 +57,12 @@ pub fn parse_url(url: &str) -> Result<HttpUrl, NlError> {
     })
 }
 
-/// POSTs `body` (JSON) to `url` and returns the response body.
+/// The most a response may hold, headers included. A chat completion is a few kilobytes;
+/// the cap bounds what an endpoint that never stops sending can make synapse hold.
+pub const MAX_RESPONSE_BYTES: usize = 16 << 20;
+
+/// POSTs `body` (JSON) to `url` and returns the response body. `timeout` bounds the whole
+/// request: connecting, sending and receiving together, however slowly the server sends.
 pub fn post_json(
     url: &str,
     headers: &[(String, String)],
@@ -62,16 +70,30 @@ pub fn post_json(
     timeout: Duration,
 ) -> Result<String, NlError> {
     let url = parse_url(url)?;
-    let transport =
-        |e: std::io::Error| NlError::Transport(format!("{}:{}: {e}", url.host, url.port));
+    let deadline = Deadline::after(timeout);
+    let place = format!("{}:{}", url.host, url.port);
+    let failed = |e: std::io::Error| {
+        if deadline.passed() || is_timeout(&e) {
+            NlError::Transport(format!(
+                "{place}: no complete answer within {} s, the time limit of a request",
+                timeout.as_secs_f64()
+            ))
+        } else {
+            NlError::Transport(format!("{place}: {e}"))
+        }
+    };
+    // Name resolution is the one step the deadline cannot bound (the standard library
+    // offers no timeout for it); endpoints are usually given as addresses.
     let addr = (url.host.as_str(), url.port)
         .to_socket_addrs()
-        .map_err(transport)?
+        .map_err(failed)?
         .next()
         .ok_or_else(|| NlError::Transport(format!("cannot resolve `{}`", url.host)))?;
-    let mut stream = TcpStream::connect_timeout(&addr, timeout).map_err(transport)?;
-    stream.set_read_timeout(Some(timeout)).map_err(transport)?;
-    stream.set_write_timeout(Some(timeout)).map_err(transport)?;
+    let mut stream = match deadline.remaining().map_err(failed)? {
+        Some(left) => TcpStream::connect_timeout(&addr, left),
+        None => TcpStream::connect(addr),
+    }
+    .map_err(failed)?;
     let mut request = format!(
         "POST {} HTTP/1.1\r\nHost: {}:{}\r\nContent-Type: application/json\r\n\
          Accept: application/json\r\nContent-Length: {}\r\nConnection: close\r\n",
@@ -85,8 +107,17 @@ pub fn post_json(
     }
     request.push_str("\r\n");
     request.push_str(body);
-    stream.write_all(request.as_bytes()).map_err(transport)?;
-    let raw = read_response(&mut stream).map_err(transport)?;
+    send_all(&mut stream, request.as_bytes(), &deadline).map_err(failed)?;
+    let raw = match read_response(&mut stream, &deadline, MAX_RESPONSE_BYTES).map_err(failed)? {
+        Some(raw) => raw,
+        None => {
+            return Err(NlError::Transport(format!(
+                "{place}: the answer is larger than {} MiB; stopped reading it (a chat \
+                 completion is a few kilobytes)",
+                MAX_RESPONSE_BYTES >> 20
+            )))
+        }
+    };
     let (status, body) = parse_response(&raw)?;
     if !(200..300).contains(&status) {
         let excerpt: String = body.chars().take(300).collect();
@@ -95,39 +126,130 @@ pub fn post_json(
     Ok(body)
 }
 
+/// When a request must be over; `None` for a timeout too large to represent (no limit).
+struct Deadline(Option<Instant>);
+
+impl Deadline {
+    fn after(timeout: Duration) -> Self {
+        Deadline(Instant::now().checked_add(timeout))
+    }
+
+    /// The time left (`None`: unlimited); a `TimedOut` error once there is none.
+    fn remaining(&self) -> std::io::Result<Option<Duration>> {
+        let Some(end) = self.0 else {
+            return Ok(None);
+        };
+        let left = end.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(std::io::ErrorKind::TimedOut.into());
+        }
+        Ok(Some(left))
+    }
+
+    fn passed(&self) -> bool {
+        self.0.is_some_and(|end| Instant::now() >= end)
+    }
+}
+
+/// A socket timeout that expired: `WouldBlock` on Unix, `TimedOut` on Windows.
+fn is_timeout(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::TimedOut | std::io::ErrorKind::WouldBlock
+    )
+}
+
+/// Writes all of `bytes`, each write limited to the time the request has left (a socket
+/// timeout alone would restart with every write the server accepts).
+fn send_all(stream: &mut TcpStream, mut bytes: &[u8], deadline: &Deadline) -> std::io::Result<()> {
+    while !bytes.is_empty() {
+        stream.set_write_timeout(deadline.remaining()?)?;
+        match stream.write(bytes) {
+            Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+            Ok(n) => bytes = &bytes[n..],
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
 /// Reads until the response is complete: end of stream, or earlier when the headers'
 /// `Content-Length` or the chunked terminator says so (a server may ignore
-/// `Connection: close` and keep the socket open).
-fn read_response(stream: &mut impl Read) -> std::io::Result<Vec<u8>> {
+/// `Connection: close` and keep the socket open). Each read is limited to the time the
+/// request has left. `None` when the response would be larger than `limit` bytes.
+fn read_response(
+    stream: &mut TcpStream,
+    deadline: &Deadline,
+    limit: usize,
+) -> std::io::Result<Option<Vec<u8>>> {
     let mut raw = Vec::new();
+    let mut framing = None;
     let mut buf = [0u8; 8192];
     loop {
-        let n = stream.read(&mut buf)?;
+        stream.set_read_timeout(deadline.remaining()?)?;
+        let n = match stream.read(&mut buf) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
         if n == 0 {
-            return Ok(raw);
+            return Ok(Some(raw));
         }
+        if raw.len() + n > limit {
+            return Ok(None);
+        }
+        // The end of the headers may straddle two reads: search from 3 bytes back.
+        let searched_from = raw.len().saturating_sub(3);
         raw.extend_from_slice(&buf[..n]);
-        if is_complete(&raw) {
-            return Ok(raw);
+        if framing.is_none() {
+            framing = find_head_end(&raw[searched_from..])
+                .map(|end| searched_from + end)
+                .map(|end| (end, framing_of(&raw[..end])));
+        }
+        match framing {
+            Some((end, Framing::Length(length))) => {
+                if end.saturating_add(length) > limit {
+                    return Ok(None);
+                }
+                if raw.len() >= end + length {
+                    return Ok(Some(raw));
+                }
+            }
+            Some((_, Framing::Chunked)) if raw.ends_with(b"0\r\n\r\n") => return Ok(Some(raw)),
+            _ => {}
         }
     }
 }
 
-fn is_complete(raw: &[u8]) -> bool {
-    let Some(split) = raw.windows(4).position(|w| w == b"\r\n\r\n") else {
-        return false;
-    };
-    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
-    let body = &raw[split + 4..];
+/// How the body's end is known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Framing {
+    Length(usize),
+    Chunked,
+    /// Neither: the body ends with the stream.
+    Close,
+}
+
+/// Where the body starts: just after the first `\r\n\r\n`.
+fn find_head_end(raw: &[u8]) -> Option<usize> {
+    raw.windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .map(|at| at + 4)
+}
+
+fn framing_of(head: &[u8]) -> Framing {
+    let head = String::from_utf8_lossy(head).to_ascii_lowercase();
     for line in head.lines() {
         if let Some(v) = line.strip_prefix("content-length:") {
-            return v.trim().parse::<usize>().is_ok_and(|n| body.len() >= n);
+            // A length too large to hold is as good as over the limit.
+            return Framing::Length(v.trim().parse::<usize>().unwrap_or(usize::MAX));
         }
         if line.starts_with("transfer-encoding:") && line.contains("chunked") {
-            return body.ends_with(b"0\r\n\r\n");
+            return Framing::Chunked;
         }
     }
-    false
+    Framing::Close
 }
 
 /// Splits a raw response into its status code and decoded body.
@@ -217,14 +339,17 @@ mod tests {
         let raw = b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n3\r\nabc\r\n2\r\nde\r\n0\r\n\r\n";
         assert_eq!(parse_response(raw).unwrap(), (200, "abcde".to_string()));
         assert!(parse_response(b"garbage").is_err());
-        assert!(is_complete(
-            b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\n{}"
-        ));
-        assert!(!is_complete(
-            b"HTTP/1.1 200 OK\r\nContent-Length: 3\r\n\r\n{}"
-        ));
-        assert!(is_complete(
-            b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n1\r\na\r\n0\r\n\r\n"
-        ));
+        let head = b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\n";
+        assert_eq!(find_head_end(head), Some(head.len()));
+        assert_eq!(framing_of(head), Framing::Length(2));
+        assert_eq!(
+            framing_of(b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n"),
+            Framing::Chunked
+        );
+        assert_eq!(
+            framing_of(b"HTTP/1.1 200 OK\r\nContent-Length: 99999999999999999999999\r\n"),
+            Framing::Length(usize::MAX)
+        );
+        assert_eq!(framing_of(b"HTTP/1.1 200 OK\r\n\r\n"), Framing::Close);
     }
 }

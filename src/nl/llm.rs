@@ -11,8 +11,11 @@
 //! retried.
 //!
 //! Configuration comes from the environment (`SYNAPSE_LLM_URL`, `SYNAPSE_LLM_MODEL`,
-//! optional `SYNAPSE_LLM_KEY`) or a TOML file with keys `url`, `model`, `key`,
-//! `timeout_secs`. Only `http://` URLs are supported (see [`http`](super::http)).
+//! optional `SYNAPSE_LLM_KEY` and `SYNAPSE_LLM_TIMEOUT`) or a TOML file with keys `url`,
+//! `model`, `key`, `timeout_secs`. Only `http://` URLs are supported (see
+//! [`http`](super::http)). The timeout bounds each request to the endpoint as a whole
+//! (connect, send, receive; a sentence takes at most two), and an answer may be at most
+//! 16 MiB.
 
 use std::time::Duration;
 
@@ -34,6 +37,8 @@ pub struct LlmConfig {
     /// Sent as `Authorization: Bearer <key>` when present.
     #[serde(default)]
     pub key: Option<String>,
+    /// How long one request may take in all, from connecting to the last byte of the
+    /// answer (at least 1 s).
     #[serde(default = "default_timeout")]
     pub timeout_secs: u64,
 }
@@ -43,8 +48,10 @@ fn default_timeout() -> u64 {
 }
 
 impl LlmConfig {
-    /// Reads `SYNAPSE_LLM_URL`, `SYNAPSE_LLM_MODEL` and `SYNAPSE_LLM_KEY`. `Ok(None)` when no
-    /// URL is set (the user has no model); an error when a URL is set without a model.
+    /// Reads `SYNAPSE_LLM_URL`, `SYNAPSE_LLM_MODEL`, `SYNAPSE_LLM_KEY` and
+    /// `SYNAPSE_LLM_TIMEOUT` (whole seconds, default 60). `Ok(None)` when no URL is set (the
+    /// user has no model); an error when a URL is set without a model, or the timeout is
+    /// not a whole number of seconds of at least 1.
     pub fn from_env() -> Result<Option<LlmConfig>, NlError> {
         Self::from_lookup(|name| std::env::var(name).ok())
     }
@@ -62,17 +69,38 @@ impl LlmConfig {
             .ok_or_else(|| {
                 NlError::Config("SYNAPSE_LLM_URL is set but SYNAPSE_LLM_MODEL is not".into())
             })?;
+        let timeout_secs = match lookup("SYNAPSE_LLM_TIMEOUT").filter(|t| !t.trim().is_empty()) {
+            None => default_timeout(),
+            Some(text) => text
+                .trim()
+                .parse::<u64>()
+                .ok()
+                .filter(|&secs| secs >= 1)
+                .ok_or_else(|| {
+                    NlError::Config(format!(
+                        "SYNAPSE_LLM_TIMEOUT is `{text}`; it must be a whole number of \
+                         seconds, at least 1"
+                    ))
+                })?,
+        };
         Ok(Some(LlmConfig {
             url,
             model,
             key: lookup("SYNAPSE_LLM_KEY").filter(|k| !k.is_empty()),
-            timeout_secs: default_timeout(),
+            timeout_secs,
         }))
     }
 
     /// Reads a TOML configuration (`url`, `model`, optional `key` and `timeout_secs`).
     pub fn from_toml(text: &str) -> Result<LlmConfig, NlError> {
-        toml::from_str(text).map_err(|e| NlError::Config(e.to_string()))
+        let config: LlmConfig = toml::from_str(text).map_err(|e| NlError::Config(e.to_string()))?;
+        if config.timeout_secs == 0 {
+            // 0 would make every request time out before it is sent.
+            return Err(NlError::Config(
+                "`timeout_secs` is 0; it must be a whole number of seconds, at least 1".into(),
+            ));
+        }
+        Ok(config)
     }
 
     pub fn from_file(path: &std::path::Path) -> Result<LlmConfig, NlError> {
