@@ -130,7 +130,15 @@ impl Diagnostic {
 }
 
 /// Renders diagnostics for a terminal (colour when `color` is set) into a string.
+///
+/// Control characters in the sources and in the messages are shown escaped
+/// ([`crate::printable`]): a hostile file must not drive the terminal it is reported on.
 pub fn render_terminal(sources: &SourceMap, diagnostics: &[Diagnostic], color: bool) -> String {
+    let escaped = escape_for_terminal(sources, diagnostics);
+    let (sources, diagnostics) = match &escaped {
+        Some((s, d)) => (s, d.as_slice()),
+        None => (sources, diagnostics),
+    };
     let mut buffer = if color {
         term::termcolor::Buffer::ansi()
     } else {
@@ -150,6 +158,56 @@ pub fn render_terminal(sources: &SourceMap, diagnostics: &[Diagnostic], color: b
         }
     }
     String::from_utf8_lossy(buffer.as_slice()).into_owned()
+}
+
+/// The sources and diagnostics with control characters escaped and spans moved to match;
+/// `None` when nothing needs it (the usual case costs one scan).
+fn escape_for_terminal(
+    sources: &SourceMap,
+    diagnostics: &[Diagnostic],
+) -> Option<(SourceMap, Vec<Diagnostic>)> {
+    use crate::printable::{escape, escape_source};
+    let files: Vec<_> = (0..sources.len())
+        .map(|id| (escape(sources.name(id)), escape_source(sources.text(id))))
+        .collect();
+    let text_changed = |d: &Diagnostic| {
+        let labels = d.primary.iter().chain(&d.secondary);
+        std::iter::once(&d.message)
+            .chain(labels.map(|l| &l.message))
+            .chain(&d.notes)
+            .chain(&d.hint)
+            .any(|t| matches!(escape(t), std::borrow::Cow::Owned(_)))
+    };
+    let files_changed = files
+        .iter()
+        .any(|(name, text)| matches!(name, std::borrow::Cow::Owned(_)) || text.changed());
+    if !files_changed && !diagnostics.iter().any(text_changed) {
+        return None;
+    }
+    let mut escaped_sources = SourceMap::new();
+    for (name, text) in &files {
+        escaped_sources.add(name.to_string(), text.text.clone());
+    }
+    let label = |l: &Label| Label {
+        file: l.file,
+        span: files.get(l.file).map_or(l.span.clone(), |(_, t)| {
+            t.offset(l.span.start)..t.offset(l.span.end)
+        }),
+        message: escape(&l.message).into_owned(),
+    };
+    let escaped_diagnostics = diagnostics
+        .iter()
+        .map(|d| Diagnostic {
+            code: d.code,
+            severity: d.severity,
+            message: escape(&d.message).into_owned(),
+            primary: d.primary.as_ref().map(label),
+            secondary: d.secondary.iter().map(label).collect(),
+            notes: d.notes.iter().map(|n| escape(n).into_owned()).collect(),
+            hint: d.hint.as_ref().map(|h| escape(h).into_owned()),
+        })
+        .collect();
+    Some((escaped_sources, escaped_diagnostics))
 }
 
 /// The machine-readable form of one diagnostic (`--format json`, LSP).

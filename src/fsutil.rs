@@ -41,7 +41,7 @@ impl Written {
     /// Prints the note, if any, as a warning on stderr.
     pub fn report(self, path: &Path) {
         if let Some(note) = self.note(path) {
-            eprintln!("warning: {note}");
+            eprintln!("warning: {}", crate::printable::escape(&note));
         }
     }
 }

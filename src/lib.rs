@@ -24,6 +24,7 @@ pub mod memory;
 pub mod nl;
 pub mod partial;
 pub mod perceive;
+pub mod printable;
 pub mod render;
 pub mod repl;
 pub mod scene;

@@ -24,7 +24,7 @@ pub fn run(args: CheckArgs) -> i32 {
         let compiled = match compile_file(path, &args.lib) {
             Ok(c) => c,
             Err(LoadFailure::Io(message)) => {
-                eprintln!("error: {message}");
+                errln!("error: {message}");
                 exit = exit.max(EXIT_USAGE);
                 continue;
             }
@@ -54,13 +54,13 @@ pub fn run(args: CheckArgs) -> i32 {
         }
     }
     if args.format == OutputFormat::Json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json).unwrap_or_else(|_| "[]".into())
         );
     } else if exit == EXIT_OK {
         let n = args.files.len();
-        eprintln!(
+        errln!(
             "checked {n} file{}: no errors",
             if n == 1 { "" } else { "s" }
         );

@@ -161,7 +161,7 @@ pub fn run(args: EvalArgs) -> i32 {
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
         OutputFormat::Text => {
-            println!(
+            outln!(
                 "accuracy {:.1}%: {right} of {locations} labelled locations get their label; \
                  {correct} of {} demonstrations are right everywhere",
                 100.0 * accuracy,
@@ -179,17 +179,17 @@ pub fn run(args: EvalArgs) -> i32 {
                         }
                     })
                     .collect();
-                println!("  wrong: {}: {}", s.id, mistakes.join("; "));
+                outln!("  wrong: {}: {}", s.id, mistakes.join("; "));
             }
             if any_pixels {
                 for (l, v) in labels.iter().zip(&iou) {
                     match v {
-                        Some(v) => println!("  IoU {l}: {:.2}%", 100.0 * v),
-                        None => println!("  IoU {l}: no pixels"),
+                        Some(v) => outln!("  IoU {l}: {:.2}%", 100.0 * v),
+                        None => outln!("  IoU {l}: no pixels"),
                     }
                 }
                 if let Some(m) = miou {
-                    println!("  mIOU: {:.2}%", 100.0 * m);
+                    outln!("  mIOU: {:.2}%", 100.0 * m);
                 }
             }
         }

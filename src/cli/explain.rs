@@ -101,7 +101,7 @@ pub fn run(args: ExplainArgs) -> i32 {
                 Err(d) => return fail(d),
             };
             match args.format {
-                OutputFormat::Text => println!("{}", e.prose()),
+                OutputFormat::Text => outln!("{}", e.prose()),
                 OutputFormat::Json => {
                     json.insert("pixel".into(), e.to_json());
                 }
@@ -162,9 +162,9 @@ pub fn run(args: ExplainArgs) -> i32 {
                 .collect();
             match args.format {
                 OutputFormat::Text => {
-                    println!("rules map:  {} (grey: no rule applies)", out.display());
-                    println!("{}", rules_text.join("\n"));
-                    println!("margin map: {} (bright: within 0.25 of a deciding threshold; dark: 3 or more away)", margin_path.display());
+                    outln!("rules map:  {} (grey: no rule applies)", out.display());
+                    outln!("{}", rules_text.join("\n"));
+                    outln!("margin map: {} (bright: within 0.25 of a deciding threshold; dark: 3 or more away)", margin_path.display());
                 }
                 OutputFormat::Json => {
                     json.insert(
@@ -192,14 +192,14 @@ pub fn run(args: ExplainArgs) -> i32 {
             Err(d) => return fail(d),
         };
         match args.format {
-            OutputFormat::Text => println!("{}", e.prose()),
+            OutputFormat::Text => outln!("{}", e.prose()),
             OutputFormat::Json => {
                 json.insert("demos".into(), e.to_json());
             }
         }
     }
     if args.format == OutputFormat::Json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::Value::Object(json)).unwrap_or_default()
         );

@@ -24,7 +24,7 @@ pub fn run(args: FmtArgs) -> i32 {
         let text = match read_text(path) {
             Ok(ReadText::Text(t)) => t,
             Ok(ReadText::NotUtf8 { valid_up_to }) => {
-                eprintln!(
+                errln!(
                     "error[E0100]: {} is not UTF-8 text (invalid byte after offset {valid_up_to})",
                     path.display()
                 );
@@ -32,7 +32,7 @@ pub fn run(args: FmtArgs) -> i32 {
                 continue;
             }
             Err(e) => {
-                eprintln!("error: cannot read {}: {e}", path.display());
+                errln!("error: cannot read {}: {e}", path.display());
                 exit = exit.max(EXIT_USAGE);
                 continue;
             }
@@ -42,7 +42,7 @@ pub fn run(args: FmtArgs) -> i32 {
         let parsed = parse_file(file, &text);
         let Some(formatted) = format(&parsed, &text) else {
             report(&sources, &parsed.diagnostics, OutputFormat::Text);
-            eprintln!(
+            errln!(
                 "error: {} has syntax errors, so it was not formatted",
                 path.display()
             );
@@ -53,13 +53,13 @@ pub fn run(args: FmtArgs) -> i32 {
             continue;
         }
         if args.check {
-            println!("{}", path.display());
+            outln!("{}", path.display());
             exit = exit.max(EXIT_INPUT_ERROR);
         } else {
             match write_atomic(path, formatted.as_bytes()) {
                 Ok(w) => w.report(path),
                 Err(e) => {
-                    eprintln!("error: cannot write {}: {e}", path.display());
+                    errln!("error: cannot write {}: {e}", path.display());
                     exit = exit.max(EXIT_USAGE);
                 }
             }

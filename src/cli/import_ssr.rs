@@ -20,7 +20,7 @@ pub fn run(args: ImportSsrArgs) -> i32 {
     let file = match crate::demos::import_ssr(&args.dir) {
         Ok(f) => f,
         Err(d) => {
-            eprint!(
+            err!(
                 "{}",
                 render_terminal(&SourceMap::new(), &[d], super::use_color())
             );
@@ -41,7 +41,7 @@ pub fn run(args: ImportSsrArgs) -> i32 {
             return super::usage_error(&format!("cannot write {}: {e}", args.output.display()))
         }
     }
-    eprintln!(
+    errln!(
         "wrote {} demonstrations to {}",
         file.demos.len(),
         args.output.display()

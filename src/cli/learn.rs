@@ -146,7 +146,7 @@ pub fn run(args: LearnArgs) -> i32 {
         OutputFormat::Text => {
             print_text(&result);
             if target.is_none() {
-                println!("\n{text}");
+                outln!("\n{text}");
             }
         }
     }
@@ -211,7 +211,7 @@ fn to_json(r: &LearnResult, program: Option<&String>) -> serde_json::Value {
 }
 
 fn print_text(r: &LearnResult) {
-    println!(
+    outln!(
         "learned `{}`: {} of {} demonstrations satisfied ({} of {} labelled pixels), {} solver{}",
         r.preference,
         r.satisfied_demos(),
@@ -233,7 +233,7 @@ fn print_text(r: &LearnResult) {
             _ => "",
         };
         let i = &h.interval;
-        println!(
+        outln!(
             "  {:width$} = {}{unit}   optimal {}{} .. {}{}",
             h.name,
             number(h.value),
@@ -244,7 +244,7 @@ fn print_text(r: &LearnResult) {
         );
     }
     for d in r.demos.iter().filter(|d| !d.satisfied()) {
-        println!(
+        outln!(
             "  not satisfied: demonstration {} ({}{})",
             d.id,
             d.label.as_deref().unwrap_or("mixed labels"),

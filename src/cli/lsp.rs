@@ -20,7 +20,7 @@ pub fn run(args: LspArgs) -> i32 {
         Ok(Ended::Orderly) => EXIT_OK,
         Ok(Ended::Abruptly) => EXIT_INPUT_ERROR,
         Err(message) => {
-            eprintln!("error: {message}");
+            errln!("error: {message}");
             EXIT_USAGE
         }
     }

@@ -4,6 +4,33 @@
 //! error (a program that does not check, a corrupt scene, unsatisfiable demonstrations
 //! when asked to fail on them); 2 usage or I/O errors (a missing file, a bad flag).
 
+/// `println!` for text a person reads: control characters that came from the user's
+/// files or arguments are shown escaped (see [`crate::printable`]). JSON is printed
+/// with `println!` (serde escapes it), data meant for a pipe with [`print_data`].
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        println!("{}", $crate::printable::escape(&format!($($arg)*)))
+    };
+}
+/// [`outln!`] without the newline.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        print!("{}", $crate::printable::escape(&format!($($arg)*)))
+    };
+}
+/// `eprintln!` with [`outln!`]'s escaping.
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        eprintln!("{}", $crate::printable::escape(&format!($($arg)*)))
+    };
+}
+/// `eprint!` with [`outln!`]'s escaping.
+macro_rules! err {
+    ($($arg:tt)*) => {
+        eprint!("{}", $crate::printable::escape(&format!($($arg)*)))
+    };
+}
+
 mod check;
 mod eval;
 mod explain;
@@ -110,6 +137,15 @@ pub fn main() -> i32 {
         Command::Perceive(args) => perceive::run(args),
         Command::Repl(args) => repl::run(args),
     }
+}
+
+/// Prints `text` (a program, a file's contents) to standard output: as it is when piped,
+/// with control characters escaped when a person reads it on a terminal.
+pub fn print_data(text: &str) {
+    print!(
+        "{}",
+        crate::printable::escape_if(text, std::io::stdout().is_terminal())
+    );
 }
 
 /// Whether to colour terminal output: only on a terminal, and never with NO_COLOR.
@@ -254,6 +290,6 @@ pub fn runnable(
 
 /// Prints a usage or I/O error and returns exit code 2.
 pub fn usage_error(message: &str) -> i32 {
-    eprintln!("error: {message}");
+    errln!("error: {message}");
     EXIT_USAGE
 }

@@ -48,7 +48,7 @@ pub fn run(args: PerceiveArgs) -> i32 {
     match perceive(&args) {
         Ok(summary) => {
             match args.format {
-                OutputFormat::Text => print!("{summary}"),
+                OutputFormat::Text => out!("{summary}"),
                 OutputFormat::Json => println!("{}", summary.to_json()),
             }
             EXIT_OK

@@ -146,13 +146,13 @@ pub fn run(args: QueryArgs) -> i32 {
 fn print_text(result: &LearnResult, proposals: &[Proposal]) {
     let (preference, demos) = (&result.preference, result.demos.len());
     if proposals.is_empty() {
-        println!(
+        outln!(
             "learned `{preference}` from {demos} demonstrations: no pixel of these scenes is left uncertain \
              (every optimal value of every hole labels them alike)"
         );
         return;
     }
-    println!(
+    outln!(
         "learned `{preference}` from {demos} demonstrations; {} pixel{} to label next, most informative first:",
         proposals.len(),
         if proposals.len() == 1 { "" } else { "s" }
@@ -181,7 +181,7 @@ fn print_text(result: &LearnResult, proposals: &[Proposal]) {
                 None => name.clone(),
             })
             .collect();
-        println!(
+        outln!(
             "  {:>2}. {}  at {},{}  guess: {}  pins down {}",
             i + 1,
             p.scene.display(),

@@ -167,7 +167,7 @@ pub fn run(args: RunArgs) -> i32 {
                 .iter()
                 .map(|(l, s)| format!("{l} {:.1}%", 100.0 * s))
                 .collect();
-            println!(
+            outln!(
                 "`{}` on {} ({}×{}): {}",
                 lowered.name,
                 args.scene.display(),
@@ -175,17 +175,17 @@ pub fn run(args: RunArgs) -> i32 {
                 map.height,
                 parts.join(", ")
             );
-            println!(
+            outln!(
                 "  features {:.1} ms, program {:.2} ms, total {:.1} ms",
                 features_time.as_secs_f64() * 1e3,
                 eval_time.as_secs_f64() * 1e3,
                 started.elapsed().as_secs_f64() * 1e3
             );
             if let Some(p) = &args.output {
-                println!("  labels:  {}", p.display());
+                outln!("  labels:  {}", p.display());
             }
             if let Some(p) = &args.overlay {
-                println!("  overlay: {}", p.display());
+                outln!("  overlay: {}", p.display());
             }
         }
     }

@@ -202,12 +202,12 @@ pub fn run(args: SketchArgs) -> i32 {
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
         OutputFormat::Text => {
-            eprintln!("{}", update.change);
+            errln!("{}", update.change);
             if !parse.unknown.is_empty() {
-                eprintln!("words not understood: {}", parse.unknown.join(", "));
+                errln!("words not understood: {}", parse.unknown.join(", "));
             }
             if !args.write {
-                print!("{}", update.text);
+                super::print_data(&update.text);
             }
         }
     }
@@ -234,7 +234,7 @@ fn define(
         let scenes = super::scenes::SceneDirs::new(&compiled.checked.program);
         let (learned, result) =
             learn_concept(&def, domain, &demos, &scenes, &LearnOptions::default())?;
-        eprintln!(
+        errln!(
             "learned `{}` from {} demonstrations: {} satisfied",
             def.name,
             result.demos.len(),
@@ -244,7 +244,7 @@ fn define(
     }
     let (path, written) = store(lib_dir, &def, domain, args.force)?;
     written.report(&path);
-    eprintln!("stored concept `{}` in {}", def.name, path.display());
+    errln!("stored concept `{}` in {}", def.name, path.display());
     Ok(())
 }
 
@@ -485,13 +485,13 @@ pub fn learn_from_sentences(args: &LearnArgs) -> i32 {
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
         OutputFormat::Text => {
-            println!("step demo  correct  change");
+            outln!("step demo  correct  change");
             for (i, s) in run.steps.iter().enumerate() {
                 let acc = s.correct.map_or("-".into(), |c| format!("{c}/{}", s.total));
-                println!("{:>4} {:<5} {:>7}  {}", i + 1, s.demo, acc, s.change);
+                outln!("{:>4} {:<5} {:>7}  {}", i + 1, s.demo, acc, s.change);
             }
             if target.is_none() {
-                println!("\n{}", run.program);
+                outln!("\n{}", run.program);
             }
         }
     }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use crate::diagnostics::{render_terminal, Diagnostic};
 use crate::eval::LabelMap;
+use crate::printable::escape;
 use crate::render::terminal_preview_marked;
 use crate::source::SourceMap;
 
@@ -62,10 +63,12 @@ pub enum Output {
 
 impl Output {
     /// The text to print. Diagnostics render exactly as `synapse check` renders them.
+    /// Text from the user's files (names, sentences, program text) is shown with its
+    /// control characters escaped; only the colour preview sends escapes of its own.
     pub fn render(&self, color: bool) -> String {
         match self {
-            Output::Text(t) => with_newline(t.clone()),
-            Output::Error(m) => with_newline(format!("error: {m}")),
+            Output::Text(t) => with_newline(escape(t).into_owned()),
+            Output::Error(m) => with_newline(format!("error: {}", escape(m))),
             Output::Diagnostics(r) => render_terminal(&r.sources, &r.diagnostics, color),
             Output::Preview {
                 path,
@@ -73,7 +76,8 @@ impl Output {
                 map,
                 mark,
             } => {
-                let mut out = format!("{summary}\noverlay: {}\n", path.display());
+                let mut out =
+                    escape(&format!("{summary}\noverlay: {}\n", path.display())).into_owned();
                 if color {
                     out.push_str(&terminal_preview_marked(map, PREVIEW_COLUMNS, *mark));
                 } else {
@@ -101,4 +105,17 @@ fn with_newline(mut s: String) -> String {
         s.push('\n');
     }
     s
+}
+
+#[cfg(test)]
+mod escape_tests {
+    use super::*;
+
+    #[test]
+    fn text_from_files_is_shown_escaped() {
+        let shown = Output::Text("class \x1b[2Jcar".into()).render(true);
+        assert_eq!(shown, "class \\u{1b}[2Jcar\n");
+        let shown = Output::Error("no file `a\rb`".into()).render(false);
+        assert_eq!(shown, "error: no file `a\\u{d}b`\n");
+    }
 }
