@@ -335,6 +335,7 @@ pub mod codes {
         NO_OTHERWISE = "W0501" "missing-otherwise";
         UNREACHABLE_RULE = "W0502" "unreachable-rule";
         NO_PREFERENCE = "W0503" "no-preference";
+        DIVISION_BY_ZERO = "W0504" "division-by-zero";
         SCENE_IO = "E0601" "scene-file-unreadable";
         SCENE_INVALID = "E0602" "scene-invalid";
         SCENE_SIZE_MISMATCH = "E0603" "scene-size-mismatch";

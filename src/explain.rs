@@ -203,22 +203,24 @@ impl PixelExplanation {
 fn atom_json(a: &Atom) -> Json {
     json!({
         "feature": a.feature,
-        "value": finite(a.value),
+        "value": json_number(a.value),
         "value_text": a.value_text,
         "op": a.op.text(),
-        "threshold": finite(a.threshold),
+        "threshold": json_number(a.threshold),
         "threshold_text": a.threshold_text,
         "hole": a.hole,
         "holds": a.holds,
-        "margin": a.margin.map(finite),
+        "margin": a.margin.map(json_number),
     })
 }
 
-fn finite(v: f64) -> Json {
+/// A number in explain's JSON. JSON has no NaN or infinity; they are the strings `"NaN"`,
+/// `"inf"` and `"-inf"` (a missing feature must not read as `0` or as "no value").
+fn json_number(v: f64) -> Json {
     if v.is_finite() {
         json!(v)
     } else {
-        Json::Null
+        json!(number(v))
     }
 }
 
@@ -858,7 +860,7 @@ impl DemosExplanation {
                 "predicted": m.predicted,
                 "sentence": m.sentence,
                 "path": m.path.as_ref().map(|p| p.to_json()),
-                "fixes": m.fixes.iter().map(|f| json!({"hole": f.hole, "from": finite(f.from), "to": finite(f.to), "breaks": f.breaks})).collect::<Vec<_>>(),
+                "fixes": m.fixes.iter().map(|f| json!({"hole": f.hole, "from": json_number(f.from), "to": json_number(f.to), "breaks": f.breaks})).collect::<Vec<_>>(),
                 "conflict": m.conflict,
             })).collect::<Vec<_>>(),
             "conflicts": self.conflicts,

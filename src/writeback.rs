@@ -41,6 +41,14 @@ pub fn write_back(
             "no program to write",
         ));
     };
+    // A value that is not a number has no `.syn` spelling; writing anything else for it
+    // would be a silent change of meaning.
+    if let Some((name, _)) = values.iter().find(|(_, v)| v.value.is_nan()) {
+        return Err(Diagnostic::error(
+            codes::SOLVER_FAILED,
+            format!("hole ?{name} has no numeric value (NaN), so nothing was written"),
+        ));
+    }
     let root = compiled.root();
     let text = compiled.sources.text(root);
     let holes = &compiled.checked.program.holes;
@@ -198,13 +206,15 @@ fn learned_block(
     )
 }
 
-/// A number as `.syn` text: short, exact enough, `inf` for infinity.
+/// A number as `.syn` text: short, exact enough, `inf` for infinity. NaN (a feature with
+/// no value) shows as `NaN`, which no program can contain: it is never written to a
+/// file ([`write_back`] refuses it), only shown.
 pub fn number(v: f64) -> String {
     if v.is_infinite() {
         return if v > 0.0 { "inf".into() } else { "-inf".into() };
     }
     if v.is_nan() {
-        return "0".into();
+        return "NaN".into();
     }
     let rounded = (v * 1e6).round() / 1e6;
     let s = format!("{rounded}");

@@ -99,3 +99,18 @@ fn golden_files_cover_the_front_end_codes() {
         }
     }
 }
+
+/// The README's table of codes shows every code with its name.
+#[test]
+fn readme_lists_every_code() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    for code in synapse::diagnostics::codes::ALL {
+        assert!(
+            readme.contains(&format!("| {} | {} |", code.id, code.name)),
+            "README.md's table of codes lacks {} ({})",
+            code.id,
+            code.name
+        );
+    }
+}

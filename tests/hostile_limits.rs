@@ -154,3 +154,36 @@ fn a_chain_of_imports_too_deep_is_a_coded_error() {
         "{err}"
     );
 }
+
+#[test]
+fn nan_is_shown_as_nan_and_division_by_zero_is_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let program = tmp.path().join("nan.syn");
+    std::fs::write(
+        &program,
+        "domain {\n    objects  barricade, board, bush, car, entrance, person, pole, staircase, tree, wall\n    terrains sidewalk, grass, speedway, tiles, bricks, road\n}\n\npreference p -> {ok, no} {\n    ok when distance_to(car) * 0 / 0 > 1 m\n    no otherwise\n}\n",
+    )
+    .unwrap();
+    let out = exits(synapse().arg("check").arg(&program), 0);
+    assert!(
+        stderr(&out).contains("warning[W0504/division-by-zero]"),
+        "{}",
+        stderr(&out)
+    );
+    let scene = root().join("examples/scenes/campus");
+    let explain = |format: &str| {
+        let mut c = synapse();
+        c.arg("explain")
+            .arg(&program)
+            .arg("--scene")
+            .arg(&scene)
+            .args(["--at", "100,400", "--format", format]);
+        exits(&mut c, 0).stdout
+    };
+    let text = String::from_utf8(explain("text")).unwrap();
+    assert!(text.contains("= NaN is not > 1"), "{text}");
+    let json: serde_json::Value = serde_json::from_slice(&explain("json")).unwrap();
+    let atom = &json["pixel"]["rules"][0]["condition"]["atom"];
+    assert_eq!(atom["value"], "NaN", "{json}");
+    assert_eq!(atom["value_text"], "NaN", "{json}");
+}

@@ -1048,6 +1048,23 @@ impl<'a> Checker<'a> {
                 }
             }
         };
+        if op == ArithOp::Div && constant_value(&b) == Some(0.0) {
+            // The evaluator divides in IEEE arithmetic: x / 0 is ±inf, 0 / 0 is NaN, and
+            // every comparison with NaN is false. That is never what was meant.
+            self.diagnostics.push(
+                Diagnostic::warning(
+                    codes::DIVISION_BY_ZERO,
+                    "this divides by zero: the result is infinite, or NaN (not a number) \
+                     where the left side is 0, and every comparison with NaN is false",
+                )
+                .at(b.origin.file, b.origin.span.clone(), "always 0")
+                .with_secondary(
+                    origin.file,
+                    origin.span.clone(),
+                    "in this division",
+                ),
+            );
+        }
         TExpr {
             kind: TExprKind::Arith(op, Box::new(a), Box::new(b)),
             ty,
@@ -1361,4 +1378,14 @@ pub fn closest<'n>(name: &str, candidates: impl Iterator<Item = &'n str>) -> Opt
         .filter(|(d, c)| *d <= (name.len().max(c.len()) / 3).max(1))
         .min_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(b.1)))
         .map(|(_, c)| c)
+}
+
+/// The value of an expression made only of numbers, signs and arithmetic, if it is one.
+fn constant_value(e: &TExpr) -> Option<f64> {
+    match &e.kind {
+        TExprKind::Number(v) => Some(*v),
+        TExprKind::Neg(inner) => constant_value(inner).map(|v| -v),
+        TExprKind::Arith(op, a, b) => Some(op.apply(constant_value(a)?, constant_value(b)?)),
+        _ => None,
+    }
 }
