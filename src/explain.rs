@@ -20,7 +20,7 @@ use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::FeatureSource;
 use crate::ir::{lower, FeatureRef};
 use crate::learn::{build_residuals, LearnOptions, Residuals, SceneProvider};
-use crate::solve::{self, Backend, Formula, Limits};
+use crate::solve::{self, Formula, Limits};
 use crate::source::SourceMap;
 use crate::syntax::ast::{ClassKind, CmpOp};
 use crate::writeback::number;
@@ -752,8 +752,8 @@ pub struct MissedDemo {
     pub path: Option<PixelExplanation>,
     pub fixes: Vec<Fix>,
     /// A minimal set of demonstrations (including this one) that no choice of holes
-    /// satisfies together.
-    pub conflict: Vec<String>,
+    /// satisfies together; `None` when the time limit stopped the search before it.
+    pub conflict: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -763,6 +763,8 @@ pub struct DemosExplanation {
     pub missed: Vec<MissedDemo>,
     /// Distinct minimal conflicting sets.
     pub conflicts: Vec<Vec<String>>,
+    /// The time limit of the search for conflicts, when it stopped the search.
+    pub cut_after: Option<std::time::Duration>,
     /// Pairs of demonstrations that label one location both ways.
     pub pairs: Vec<crate::learn::Conflict>,
 }
@@ -820,10 +822,10 @@ impl DemosExplanation {
                     out.push_str(&format!(", but would break {}", f.breaks.join(", ")));
                 }
             }
-            if m.conflict.len() > 1 {
+            if let Some(conflict) = m.conflict.as_ref().filter(|c| c.len() > 1) {
                 out.push_str(&format!(
                     "\n  no values of the holes satisfy it together with {}",
-                    m.conflict
+                    conflict
                         .iter()
                         .filter(|c| **c != m.id)
                         .cloned()
@@ -837,6 +839,22 @@ impl DemosExplanation {
             for c in &self.conflicts {
                 out.push_str(&format!("\n  {{{}}}", c.join(", ")));
             }
+        }
+        if let Some(limit) = self.cut_after {
+            let unanalysed: Vec<&str> = self
+                .missed
+                .iter()
+                .filter(|m| m.conflict.is_none())
+                .map(|m| m.id.as_str())
+                .collect();
+            out.push_str(&format!(
+                "\n\nthe time limit ({} s) stopped the search for conflicting sets: {} of the {} \
+                 missed demonstrations were not analysed ({}); the sets above may not be all",
+                number(limit.as_secs_f64()),
+                unanalysed.len(),
+                self.missed.len(),
+                unanalysed.join(", ")
+            ));
         }
         if !self.pairs.is_empty() {
             out.push_str(
@@ -864,6 +882,7 @@ impl DemosExplanation {
                 "conflict": m.conflict,
             })).collect::<Vec<_>>(),
             "conflicts": self.conflicts,
+            "conflicts_complete": self.cut_after.is_none(),
             "contradicting_pairs": self.pairs.iter().map(|p| json!({
                 "first": p.first,
                 "second": p.second,
@@ -900,7 +919,14 @@ pub fn explain_demos(
     demos: &[Demo],
     scenes: &dyn SceneProvider,
     holes: &[Option<f64>],
+    limits: &Limits,
 ) -> Result<DemosExplanation, Diagnostic> {
+    // One time limit for the whole search for conflicts, as for learning.
+    let started = std::time::Instant::now();
+    let deadline = started
+        .checked_add(limits.time)
+        .unwrap_or_else(|| started + std::time::Duration::from_secs(7 * 24 * 3600));
+    let mut cut = false;
     let lowered = lower(program, pref)?;
     let residuals = build_residuals(program, &lowered, demos, scenes, &LearnOptions::default())?;
     let values: Vec<f64> = residuals
@@ -961,9 +987,20 @@ pub fn explain_demos(
         };
         let predicted = path.as_ref().and_then(|p| p.label.clone());
         let fixes = single_hole_fixes(&residuals, d, &values, &now, demos, program);
-        let conflict = minimal_conflict(&residuals, d, &now, demos)?;
-        if conflict.len() > 1 {
-            let mut sorted = conflict.clone();
+        let conflict = if cut {
+            None
+        } else {
+            match minimal_conflict(&residuals, d, &now, demos, deadline, limits.memory_mb) {
+                Ok(c) => Some(c),
+                Err(Halt::Failed(e)) => return Err(e),
+                Err(Halt::TimeUp) => {
+                    cut = true;
+                    None
+                }
+            }
+        };
+        if let Some(c) = conflict.as_ref().filter(|c| c.len() > 1) {
+            let mut sorted = c.clone();
             sorted.sort();
             if !conflicts.contains(&sorted) {
                 conflicts.push(sorted);
@@ -984,6 +1021,7 @@ pub fn explain_demos(
         total: demos.len(),
         missed,
         conflicts,
+        cut_after: cut.then_some(limits.time),
         pairs: residuals.conflicts.clone(),
     })
 }
@@ -1051,62 +1089,118 @@ fn single_hole_fixes(
     fixes
 }
 
-/// Whether some choice of holes satisfies every constraint of the demonstrations `set`.
-fn satisfiable(residuals: &Residuals, set: &[usize]) -> Result<bool, Diagnostic> {
-    let mut problem = residuals.problem.clone();
+/// Why the search for a conflict stopped early.
+enum Halt {
+    Failed(Diagnostic),
+    /// The time limit ran out; the demonstrations left are reported as not analysed.
+    TimeUp,
+}
+
+impl From<Diagnostic> for Halt {
+    fn from(d: Diagnostic) -> Self {
+        Halt::Failed(d)
+    }
+}
+
+/// Whether some choice of holes satisfies every constraint of the demonstrations `set`: a
+/// satisfiability question for the solver (the constraints as hard formulas), within what
+/// is left of `deadline`.
+fn satisfiable(
+    residuals: &Residuals,
+    set: &[usize],
+    deadline: std::time::Instant,
+    memory_mb: u64,
+) -> Result<bool, Halt> {
     let chosen: BTreeSet<usize> = set
         .iter()
         .flat_map(|d| residuals.demo_constraints[*d].iter().map(|(c, _)| *c))
         .collect();
-    problem.soft = chosen
+    let hard: Vec<Formula> = chosen
         .iter()
-        .map(|c| residuals.problem.soft[*c].clone())
+        .map(|c| residuals.problem.soft[*c].formula.clone())
         .collect();
-    for s in &mut problem.soft {
-        s.weight = 1;
+    let left = deadline.saturating_duration_since(std::time::Instant::now());
+    if left.is_zero() {
+        return Err(Halt::TimeUp);
     }
     let limits = Limits {
-        time: std::time::Duration::from_secs(5),
-        memory_mb: 1024,
+        time: left,
+        memory_mb,
     };
-    let solution = solve::solve(&problem, Backend::Auto, &limits)
-        .map_err(|e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")))?;
-    Ok(solution.satisfied_weight == solution.total_weight)
+    match solve::feasible(&residuals.problem.holes, hard, &limits) {
+        Ok(Some(answer)) => Ok(answer),
+        Ok(None) => Err(Halt::TimeUp),
+        Err(e) => Err(Halt::Failed(Diagnostic::error(
+            codes::SOLVER_FAILED,
+            format!("the solver failed: {e}"),
+        ))),
+    }
 }
 
 /// A minimal set of demonstrations containing `d` that no choice of holes satisfies
-/// together, found by deletion from `d` plus every demonstration the program gets right
-/// now. Every unsatisfiable subset of that start set contains `d` when the others are
-/// satisfiable together (they are: the current values satisfy them), so the result is a
-/// conflict *of `d`*. `[d]` alone when `d` cannot be satisfied at all; empty when `d` can
-/// be satisfied along with all of them (the values are just not optimal).
+/// together, among `d` and every demonstration the program gets right now. Every
+/// unsatisfiable subset of that set contains `d`, because the others are satisfiable
+/// together (the current values satisfy them), so the result is a conflict *of `d`*. `[d]`
+/// alone when `d` cannot be satisfied at all; empty when `d` can be satisfied along with
+/// all of them (the values are just not optimal).
+///
+/// The search is QuickXplain (Junker, AAAI 2004): it halves the candidates rather than
+/// dropping them one at a time, so a conflict of k demonstrations among n takes about
+/// 2k·log₂(n/k) satisfiability questions instead of n. (Deletion one at a time made
+/// `explain --demos` cubic: 1000 demonstrations took 242 s.)
 fn minimal_conflict(
     residuals: &Residuals,
     d: usize,
     now: &[bool],
     demos: &[Demo],
-) -> Result<Vec<String>, Diagnostic> {
-    if !satisfiable(residuals, &[d])? {
+    deadline: std::time::Instant,
+    memory_mb: u64,
+) -> Result<Vec<String>, Halt> {
+    let sat = |set: &[usize]| satisfiable(residuals, set, deadline, memory_mb);
+    if !sat(&[d])? {
         return Ok(vec![demos[d].id.clone()]);
     }
-    let mut set: Vec<usize> = (0..demos.len()).filter(|i| now[*i] || *i == d).collect();
-    if satisfiable(residuals, &set)? {
+    let right: Vec<usize> = (0..demos.len()).filter(|i| now[*i] && *i != d).collect();
+    let mut all = right.clone();
+    all.push(d);
+    if sat(&all)? {
         return Ok(Vec::new());
     }
-    let mut i = 0;
-    while i < set.len() {
-        if set[i] == d {
-            i += 1;
-            continue;
-        }
-        let without: Vec<usize> = set.iter().copied().filter(|x| *x != set[i]).collect();
-        if satisfiable(residuals, &without)? {
-            i += 1;
-        } else {
-            set = without;
-        }
+    let mut background = vec![d];
+    let mut found = quick_xplain(&sat, &mut background, false, &right)?;
+    found.push(d);
+    found.sort_unstable();
+    Ok(found.iter().map(|i| demos[*i].id.clone()).collect())
+}
+
+/// QuickXplain's recursion: a minimal subset of `candidates` that is unsatisfiable
+/// together with `background`, given that `background` ∪ `candidates` is. `added` says
+/// whether the caller just grew the background (only then can it alone be unsatisfiable).
+/// The background is restored before returning.
+fn quick_xplain(
+    sat: &dyn Fn(&[usize]) -> Result<bool, Halt>,
+    background: &mut Vec<usize>,
+    added: bool,
+    candidates: &[usize],
+) -> Result<Vec<usize>, Halt> {
+    if added && !sat(background)? {
+        return Ok(Vec::new());
     }
-    Ok(set.iter().map(|i| demos[*i].id.clone()).collect())
+    if candidates.len() == 1 {
+        return Ok(candidates.to_vec());
+    }
+    let (first, second) = candidates.split_at(candidates.len() / 2);
+    let base = background.len();
+    background.extend_from_slice(first);
+    let from_second = quick_xplain(sat, background, !first.is_empty(), second);
+    background.truncate(base);
+    let from_second = from_second?;
+    background.extend_from_slice(&from_second);
+    let from_first = quick_xplain(sat, background, !from_second.is_empty(), first);
+    background.truncate(base);
+    let mut found = from_first?;
+    found.extend(from_second);
+    Ok(found)
 }
 
 /// Collects every atom of an explanation (used by tests and the REPL).

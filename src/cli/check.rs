@@ -54,7 +54,7 @@ pub fn run(args: CheckArgs) -> i32 {
         }
     }
     if args.format == OutputFormat::Json {
-        outln!(
+        println!(
             "{}",
             serde_json::to_string_pretty(&json).unwrap_or_else(|_| "[]".into())
         );

@@ -27,6 +27,13 @@ pub struct ExplainArgs {
     /// Explain the demonstrations the program gets wrong.
     #[arg(long, value_name = "FILE")]
     pub demos: Option<PathBuf>,
+    /// Time limit for the search for conflicting demonstrations (with --demos), in
+    /// seconds, as for `learn`; what is not analysed by then is reported as such.
+    #[arg(long, default_value_t = 30.0, value_parser = super::numbers::seconds)]
+    pub time_limit: f64,
+    /// Memory limit for z3 (with --demos, when z3 is needed), in MB.
+    #[arg(long, default_value_t = 4096, value_parser = super::numbers::memory_mb)]
+    pub memory_limit: u64,
     #[arg(long)]
     pub preference: Option<String>,
     #[arg(long, value_enum, default_value_t)]
@@ -187,7 +194,19 @@ pub fn run(args: ExplainArgs) -> i32 {
             Ok(d) => d,
             Err(d) => return fail(d),
         };
-        let e = match explain_demos(program, &compiled.sources, pref, &demos, &scenes, &holes) {
+        let limits = crate::solve::Limits {
+            time: std::time::Duration::from_secs_f64(args.time_limit),
+            memory_mb: args.memory_limit,
+        };
+        let e = match explain_demos(
+            program,
+            &compiled.sources,
+            pref,
+            &demos,
+            &scenes,
+            &holes,
+            &limits,
+        ) {
             Ok(e) => e,
             Err(d) => return fail(d),
         };
@@ -199,7 +218,7 @@ pub fn run(args: ExplainArgs) -> i32 {
         }
     }
     if args.format == OutputFormat::Json {
-        outln!(
+        println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::Value::Object(json)).unwrap_or_default()
         );

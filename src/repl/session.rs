@@ -863,6 +863,10 @@ impl Session {
             &self.demos,
             &self.scenes,
             &self.learned_values(),
+            &Limits {
+                time: self.options.time_limit,
+                ..Limits::default()
+            },
         )
         .map_err(|d| self.reported(vec![d]))?;
         Ok(vec![Output::Text(explanation.prose())])

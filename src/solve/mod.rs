@@ -145,6 +145,46 @@ pub fn gain_past_bounds(
     ))
 }
 
+/// Whether some values within the holes' bounds satisfy every formula of `hard`:
+/// `Some(true)` or `Some(false)`, `None` when `limits` ran out first. A satisfiability
+/// question, not an optimisation: the exact search stops at the first point that satisfies
+/// everything and prunes every box on which one formula is false, which makes it far
+/// cheaper than [`solve`] with the same formulas as soft constraints.
+pub fn feasible(
+    holes: &[HoleSpec],
+    hard: Vec<Formula>,
+    limits: &Limits,
+) -> Result<Option<bool>, SolveError> {
+    let deadline = Instant::now()
+        .checked_add(limits.time)
+        .unwrap_or_else(|| Instant::now() + std::time::Duration::from_secs(MAX_FEASIBLE_SECS));
+    let problem = Problem {
+        holes: holes.to_vec(),
+        soft: Vec::new(),
+        hard,
+    };
+    grid::validate(&problem)?;
+    if exact_supports(&problem) {
+        let outcome = exact::search(&Compiled::new(&problem)?, deadline);
+        return Ok(match (outcome.point, outcome.optimal) {
+            (Some(_), _) => Some(true),
+            (None, true) => Some(false),
+            (None, false) => None,
+        });
+    }
+    match solve_with_z3(&problem, deadline, limits.memory_mb, &mut |_: &[f64]| {
+        Vec::new()
+    }) {
+        Ok(solution) if solution.hard_satisfied => Ok(Some(true)),
+        Ok(_) => Ok(None),
+        Err(SolveError::Infeasible) => Ok(Some(false)),
+        Err(e) => Err(e),
+    }
+}
+
+/// The longest a [`feasible`] question runs when its limit is too large for a deadline.
+const MAX_FEASIBLE_SECS: u64 = 7 * 24 * 3600;
+
 /// Whether the exact solver handles `problem` (every atom mentions at most one hole).
 pub fn exact_supports(problem: &Problem) -> bool {
     grid::unsupported_shape(problem).is_none()
