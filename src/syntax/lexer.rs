@@ -415,28 +415,91 @@ fn lex_error(file: FileId, text: &str, span: std::ops::Range<usize>) -> Diagnost
 }
 
 /// Tracks an upper bound of the nesting depth of the current definition.
+///
+/// Brackets nest. So do prefix operators (`not`, unary `-`) and arithmetic (`a + b + c`
+/// is a left-leaning tree), but only up to the end of their operand: a connective (`and`,
+/// `or`), a comparison, a comma, `then`, `else` or a new rule closes them, which the count
+/// of the current bracket level forgets. `if` counts until its rule ends or its bracket
+/// closes. So a preference of 500 rules with a `not` each is not "500 deep", while
+/// `not not … x`, `a + b + …` and `if … else if …` chains are counted in full.
 #[derive(Default)]
 struct NestingGuard {
     brackets: usize,
-    prefix: usize,
+    /// Open operators per bracket level (index 0: outside every bracket), and their sum.
+    levels: Vec<Level>,
+    open: usize,
     reported: bool,
 }
 
+#[derive(Default, Clone, Copy)]
+struct Level {
+    operators: usize,
+    ifs: usize,
+}
+
 impl NestingGuard {
+    fn level(&mut self) -> &mut Level {
+        if self.levels.is_empty() {
+            self.levels.push(Level::default());
+        }
+        self.levels.last_mut().expect("a level was just pushed")
+    }
+
+    /// Forgets the operators of the current level (their operands ended).
+    fn close_operators(&mut self) {
+        let level = self.level();
+        let closed = std::mem::take(&mut level.operators);
+        self.open -= closed;
+    }
+
     /// Returns true when the bound exceeds [`MAX_NESTING`].
     fn observe(&mut self, tok: &Tok) -> bool {
         match tok {
-            Tok::LParen | Tok::LBrace => self.brackets += 1,
-            Tok::RParen | Tok::RBrace => self.brackets = self.brackets.saturating_sub(1),
-            // `not`, `if` and arithmetic nest without brackets; counting every one of
-            // them in a definition over-estimates depth, which is safe.
-            Tok::Not | Tok::If | Tok::Minus | Tok::Plus | Tok::Star | Tok::Slash => {
-                self.prefix += 1
+            Tok::LParen | Tok::LBrace | Tok::LBracket => {
+                self.level();
+                self.brackets += 1;
+                self.levels.push(Level::default());
             }
-            t if t.starts_item() && self.brackets == 0 => self.prefix = 0,
+            Tok::RParen | Tok::RBrace | Tok::RBracket => {
+                self.brackets = self.brackets.saturating_sub(1);
+                if self.levels.len() > 1 {
+                    let closed = self.levels.pop().expect("more than one level");
+                    self.open -= closed.operators + closed.ifs;
+                }
+            }
+            Tok::Not | Tok::Minus | Tok::Plus | Tok::Star | Tok::Slash => {
+                self.level().operators += 1;
+                self.open += 1;
+            }
+            Tok::If => {
+                self.level().ifs += 1;
+                self.open += 1;
+            }
+            Tok::And
+            | Tok::Or
+            | Tok::Comma
+            | Tok::Then
+            | Tok::Else
+            | Tok::Lt
+            | Tok::Le
+            | Tok::Gt
+            | Tok::Ge
+            | Tok::EqEq
+            | Tok::Ne
+            | Tok::Assign => self.close_operators(),
+            Tok::When | Tok::Otherwise => {
+                self.close_operators();
+                let level = self.level();
+                let ifs = std::mem::take(&mut level.ifs);
+                self.open -= ifs;
+            }
+            t if t.starts_item() && self.brackets == 0 => {
+                self.levels.clear();
+                self.open = 0;
+            }
             _ => {}
         }
-        self.brackets + self.prefix > MAX_NESTING
+        self.brackets + self.open > MAX_NESTING
     }
 }
 
@@ -482,6 +545,24 @@ mod tests {
         let lexed = lex(0, &text);
         assert!(lexed.too_deep);
         assert_eq!(lexed.diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn operators_nest_only_within_their_operand() {
+        // 500 rules with a `not` and a sum each: wide, not deep.
+        let rules: String = (0..500)
+            .map(|i| format!("    a when not x > ?h{i} + 1 and not (y < 2 or not z)\n"))
+            .collect();
+        let wide = format!("preference p -> {{a, b}} {{\n{rules}    b otherwise\n}}\n");
+        assert!(!lex(0, &wide).too_deep);
+        // Chains that really nest are counted in full.
+        for deep in [
+            format!("concept c() -> bool = {}x", "not ".repeat(200)),
+            format!("concept c() -> num = 1{}", " + 1".repeat(200)),
+            format!("concept c() -> num = {}0", "if x then 1 else ".repeat(200)),
+        ] {
+            assert!(lex(0, &deep).too_deep, "{}", &deep[..40]);
+        }
     }
 
     #[test]
