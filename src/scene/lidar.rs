@@ -18,6 +18,10 @@ use super::Intrinsics;
 
 /// Default hole-filling radius, pixels.
 pub const DEFAULT_FILL_RADIUS: u32 = 3;
+/// The largest hole-filling radius a manifest may ask for, pixels. The fill visits a
+/// `(2r + 1)²` window per empty pixel: 16 takes about 1.4 s on a 960×540 image, 200 took
+/// minutes. A scan that needs more is too sparse to densify this way.
+pub const MAX_FILL_RADIUS: u32 = 16;
 /// Points closer than this to the camera (metres, optical depth) are dropped: they are
 /// the robot itself or behind the lens.
 pub const MIN_DEPTH_M: f32 = 0.3;

@@ -1,13 +1,19 @@
 //! Loading a scene directory: reads `scene.toml` and the files it names, checks each
 //! file's format and size (naming the file in every error), then validates the whole
 //! through [`SceneParts::into_scene`].
+//!
+//! What a small file can claim is checked before it costs memory or time: the class
+//! counts and knobs of the manifest before any file is read, and every image's size
+//! from its header (the pixel limit, then the scene's size) before it is decoded.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use image::{DynamicImage, RgbImage};
 
+use super::image_io::decode_checked;
 use super::manifest::{DepthSection, Manifest, MANIFEST_VERSION};
+use super::parts::{MAX_OBJECT_CLASSES, MAX_TERRAIN_CLASSES};
 use super::{lidar, npy, ClassSet, Intrinsics, Pose, Scene, SceneError, SceneParts};
 
 /// The manifest's file name inside a scene directory.
@@ -31,6 +37,7 @@ impl Scene {
                 ),
             ));
         }
+        check_manifest_limits(&manifest).map_err(|m| SceneError::invalid(&manifest_path, m))?;
         let loader = Loader {
             dir,
             manifest_path: &manifest_path,
@@ -42,6 +49,42 @@ impl Scene {
     }
 }
 
+/// The counts and knobs a manifest states, checked before anything they size is built:
+/// 100,000 absent classes would otherwise allocate 100,000 masks.
+fn check_manifest_limits(m: &Manifest) -> Result<(), String> {
+    let terrains = m.terrain.classes.len();
+    if terrains > MAX_TERRAIN_CLASSES {
+        return Err(format!(
+            "`[terrain.classes]` has {terrains} classes; a scene has at most {MAX_TERRAIN_CLASSES} \
+             (the terrain map is 8-bit and keeps one id for unknown terrain)"
+        ));
+    }
+    let o = &m.objects;
+    let objects: std::collections::BTreeSet<&str> = o
+        .masks
+        .keys()
+        .chain(o.ids.values())
+        .chain(&o.absent)
+        .map(String::as_str)
+        .collect();
+    if objects.len() > MAX_OBJECT_CLASSES {
+        return Err(format!(
+            "`[objects]` declares {} classes; a scene has at most {MAX_OBJECT_CLASSES}",
+            objects.len()
+        ));
+    }
+    if let Some(r) = m.depth.as_ref().and_then(|d| d.lidar.as_ref()?.fill_radius) {
+        if r > lidar::MAX_FILL_RADIUS {
+            return Err(format!(
+                "`[depth.lidar] fill_radius` is {r}; it must be between 0 and {} pixels \
+                 (the fill's work grows with the square of the radius)",
+                lidar::MAX_FILL_RADIUS
+            ));
+        }
+    }
+    Ok(())
+}
+
 struct Loader<'a> {
     dir: &'a Path,
     manifest_path: &'a Path,
@@ -50,7 +93,7 @@ struct Loader<'a> {
 impl Loader<'_> {
     fn parts(&self, m: &Manifest) -> Result<SceneParts, SceneError> {
         let image_path = self.path(&m.image);
-        let image: RgbImage = self.decode(&image_path)?.to_rgb8();
+        let image: RgbImage = self.decode(&image_path, None)?.to_rgb8();
         let size = image.dimensions();
         let c = &m.camera;
         let intrinsics = Intrinsics {
@@ -143,11 +186,15 @@ impl Loader<'_> {
         std::fs::read(path).map_err(|e| SceneError::io(path, e))
     }
 
-    fn decode(&self, path: &Path) -> Result<DynamicImage, SceneError> {
+    /// Decodes an image file; a map of the scene (`expected` = the image's size) is refused
+    /// from its header when it has another size.
+    fn decode(
+        &self,
+        path: &Path,
+        expected: Option<(u32, u32)>,
+    ) -> Result<DynamicImage, SceneError> {
         let bytes = self.read(path)?;
-        image::load_from_memory(&bytes).map_err(|e| {
-            SceneError::invalid(path, format!("not a readable PNG or JPEG image: {e}"))
-        })
+        decode_checked(&bytes, expected).map_err(|e| e.into_scene_error(path))
     }
 
     fn check_size(
@@ -170,11 +217,8 @@ impl Loader<'_> {
     /// An 8-bit single-channel map of ids.
     fn id_map(&self, file: &str, size: (u32, u32)) -> Result<Vec<u8>, SceneError> {
         let path = self.path(file);
-        match self.decode(&path)? {
-            DynamicImage::ImageLuma8(img) => {
-                self.check_size(&path, img.dimensions(), size)?;
-                Ok(img.into_raw())
-            }
+        match self.decode(&path, Some(size))? {
+            DynamicImage::ImageLuma8(img) => Ok(img.into_raw()),
             other => Err(SceneError::invalid(
                 &path,
                 format!(
@@ -188,8 +232,7 @@ impl Loader<'_> {
     /// A binary mask: any non-zero value is inside.
     fn mask(&self, file: &str, size: (u32, u32)) -> Result<Vec<bool>, SceneError> {
         let path = self.path(file);
-        let img = self.decode(&path)?;
-        self.check_size(&path, (img.width(), img.height()), size)?;
+        let img = self.decode(&path, Some(size))?;
         Ok(img
             .to_luma8()
             .into_raw()
@@ -233,15 +276,12 @@ impl Loader<'_> {
         }
         if let Some(file) = &d.png_mm {
             let path = self.path(file);
-            return match self.decode(&path)? {
-                DynamicImage::ImageLuma16(img) => {
-                    self.check_size(&path, img.dimensions(), size)?;
-                    Ok(img
-                        .into_raw()
-                        .into_iter()
-                        .map(|mm| mm as f32 / 1000.0)
-                        .collect())
-                }
+            return match self.decode(&path, Some(size))? {
+                DynamicImage::ImageLuma16(img) => Ok(img
+                    .into_raw()
+                    .into_iter()
+                    .map(|mm| mm as f32 / 1000.0)
+                    .collect()),
                 other => Err(SceneError::invalid(
                     &path,
                     format!(
@@ -255,7 +295,8 @@ impl Loader<'_> {
             let path = self.path(file);
             let arr =
                 npy::parse_npy(&self.read(&path)?).map_err(|e| SceneError::invalid(&path, e))?;
-            self.check_size(&path, (arr.cols as u32, arr.rows as u32), size)?;
+            let dim = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+            self.check_size(&path, (dim(arr.cols), dim(arr.rows)), size)?;
             return Ok(arr.data);
         }
         match &d.lidar {

@@ -16,6 +16,7 @@ mod edt;
 mod error;
 mod features;
 mod geometry;
+pub mod image_io;
 pub mod lidar;
 mod load;
 mod manifest;
@@ -40,7 +41,10 @@ pub use geometry::{
     MIN_CELL_M, NO_CELL,
 };
 pub use load::MANIFEST_FILE;
-pub use parts::{SceneParts, MAX_PIXELS};
+pub use parts::{
+    SceneParts, FOCAL_RANGE_PX, MAX_CAMERA_HEIGHT_M, MAX_OBJECT_CLASSES, MAX_PIXELS,
+    MAX_TERRAIN_CLASSES, PRINCIPAL_POINT_MARGIN,
+};
 
 use geometry::Geometry;
 

@@ -76,7 +76,25 @@ impl SceneParts {
                 format!("the {what} has {len} values but the {w}×{h} image has {n} pixels"),
             )
         };
-        check_camera(&self.intrinsics, &self.pose)?;
+        check_camera(&self.intrinsics, &self.pose, w, h)?;
+        if self.terrain_classes.len() > MAX_TERRAIN_CLASSES {
+            return Err(SceneError::invalid(
+                mem,
+                format!(
+                    "the scene has {} terrain classes; at most {MAX_TERRAIN_CLASSES} are supported",
+                    self.terrain_classes.len()
+                ),
+            ));
+        }
+        if self.objects.len() > MAX_OBJECT_CLASSES {
+            return Err(SceneError::invalid(
+                mem,
+                format!(
+                    "the scene declares {} object classes; at most {MAX_OBJECT_CLASSES} are supported",
+                    self.objects.len()
+                ),
+            ));
+        }
         if self.terrain.len() != n {
             return Err(size_err("terrain map", self.terrain.len()));
         }
@@ -241,8 +259,15 @@ impl SceneParts {
 /// fields' vectorised loops form them in `i32`; far beyond any camera frame.
 pub const MAX_PIXELS: usize = 1 << 28;
 
+/// The most terrain classes a scene may have: the terrain map is 8-bit, and one id is
+/// left for unknown terrain (what segmentation gives sky and objects).
+pub const MAX_TERRAIN_CLASSES: usize = 255;
+/// The most object classes a scene may declare (present or absent): as many as an 8-bit
+/// id map can name. Every declared class holds a mask of the image's size.
+pub const MAX_OBJECT_CLASSES: usize = 255;
+
 /// The image's pixel count, when a scene may have that many.
-fn check_pixel_count(w: u32, h: u32) -> Result<usize, SceneError> {
+pub(crate) fn check_pixel_count(w: u32, h: u32) -> Result<usize, SceneError> {
     match (w as usize).checked_mul(h as usize) {
         Some(n) if n <= MAX_PIXELS => Ok(n),
         _ => Err(SceneError::invalid(
@@ -275,41 +300,97 @@ fn check_name(path: &Path, name: &str) -> Result<(), SceneError> {
     }
 }
 
-fn check_camera(k: &Intrinsics, pose: &Pose) -> Result<(), SceneError> {
+/// The accepted focal lengths, pixels. Outside this range the pinhole model's rays
+/// overflow or vanish in `f32` (`fx = 1e-30` puts every ray at infinity); real lenses on
+/// real sensors are hundreds to a few thousand pixels.
+pub const FOCAL_RANGE_PX: (f32, f32) = (1e-3, 1e6);
+/// How far outside the image the principal point may lie, in image sizes: a crop of a
+/// larger frame moves it outside, but not by more than a couple of widths.
+pub const PRINCIPAL_POINT_MARGIN: f32 = 2.0;
+/// The highest camera accepted, metres: above the largest range limit no ground point
+/// is in range.
+pub const MAX_CAMERA_HEIGHT_M: f32 = MAX_RANGE_LIMIT_M;
+
+/// A number as a person would write it: `1e-30`, not thirty zeros.
+fn readable(v: f32) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// Checks the camera of a `w × h` image; every error names the key, its value and the
+/// allowed range.
+fn check_camera(k: &Intrinsics, pose: &Pose, w: u32, h: u32) -> Result<(), SceneError> {
     let mem = Path::new(IN_MEMORY);
-    let finite = [
-        k.fx,
-        k.fy,
-        k.cx,
-        k.cy,
-        pose.height,
-        pose.pitch_deg,
-        pose.roll_deg,
-    ]
-    .iter()
-    .all(|v| v.is_finite());
-    if !finite {
-        return Err(SceneError::invalid(
+    let bad = |key: &str, value: f32, range: String| {
+        SceneError::invalid(
             mem,
-            "the camera has a value that is not a finite number",
-        ));
+            format!(
+                "the camera's `{key}` is {}; it must be {range}",
+                readable(value)
+            ),
+        )
+    };
+    let values = [
+        ("fx", k.fx),
+        ("fy", k.fy),
+        ("cx", k.cx),
+        ("cy", k.cy),
+        ("height", pose.height),
+        ("pitch", pose.pitch_deg),
+        ("roll", pose.roll_deg),
+    ];
+    if let Some((key, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(bad(key, *v, "a finite number".into()));
     }
-    if k.fx <= 0.0 || k.fy <= 0.0 {
-        return Err(SceneError::invalid(
-            mem,
-            "the focal lengths fx and fy must be positive",
-        ));
+    let (lo, hi) = FOCAL_RANGE_PX;
+    for (key, f) in [("fx", k.fx), ("fy", k.fy)] {
+        if !(lo..=hi).contains(&f) {
+            return Err(bad(
+                key,
+                f,
+                format!("a focal length between {lo} and {hi} pixels"),
+            ));
+        }
     }
-    if pose.height <= 0.0 {
-        return Err(SceneError::invalid(
-            mem,
-            "the camera height must be positive (metres above the ground)",
+    for (key, c, size) in [("cx", k.cx, w), ("cy", k.cy, h)] {
+        let size = size as f32;
+        let (lo, hi) = (
+            -PRINCIPAL_POINT_MARGIN * size,
+            (1.0 + PRINCIPAL_POINT_MARGIN) * size,
+        );
+        if !(lo..=hi).contains(&c) {
+            return Err(bad(
+                key,
+                c,
+                format!(
+                    "between {lo} and {hi} pixels for this {w}×{h} image (the principal point \
+                     may lie at most {PRINCIPAL_POINT_MARGIN} image sizes outside the image)"
+                ),
+            ));
+        }
+    }
+    if !(pose.height > 0.0 && pose.height <= MAX_CAMERA_HEIGHT_M) {
+        return Err(bad(
+            "height",
+            pose.height,
+            format!("more than 0 and at most {MAX_CAMERA_HEIGHT_M} metres above the ground"),
         ));
     }
     if pose.pitch_deg.abs() >= 90.0 {
-        return Err(SceneError::invalid(
-            mem,
-            "the camera pitch must be strictly between -90 and 90 degrees",
+        return Err(bad(
+            "pitch",
+            pose.pitch_deg,
+            "strictly between -90 and 90 degrees".into(),
+        ));
+    }
+    if pose.roll_deg.abs() > 180.0 {
+        return Err(bad(
+            "roll",
+            pose.roll_deg,
+            "between -180 and 180 degrees".into(),
         ));
     }
     Ok(())

@@ -4,7 +4,8 @@
 //! (`key: value`, `key:` followed by a deeper block or by a list at the same indentation),
 //! block sequences (`- item`, including `- - a` nested sequences and `- key: v` items),
 //! flow sequences of scalars (`[0, -1, 0]`), plain and quoted scalars. Anything else
-//! (anchors, multi-line strings, flow mappings) is an error with its line number.
+//! (anchors, multi-line strings, flow mappings) is an error with its line number, and so
+//! is nesting deeper than [`MAX_DEPTH`] (the reader recurses once per level).
 
 /// A parsed YAML value; scalars stay text until asked for as numbers.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,6 +58,11 @@ impl Yaml {
     }
 }
 
+/// The deepest nesting accepted. Calibration files nest three or four levels; the bound
+/// keeps a hostile file (`- - - … 1` repeated 50,000 times) from overflowing the stack,
+/// both here and when the tree is dropped.
+pub const MAX_DEPTH: usize = 64;
+
 #[derive(Debug, Clone)]
 struct Line {
     number: usize,
@@ -88,7 +94,11 @@ pub fn parse_yaml(text: &str) -> Result<Yaml, String> {
     if lines.is_empty() {
         return Ok(Yaml::Null);
     }
-    let mut parser = Parser { lines, pos: 0 };
+    let mut parser = Parser {
+        lines,
+        pos: 0,
+        depth: 0,
+    };
     let indent = parser.lines[0].indent;
     let value = parser.node(indent)?;
     if let Some(line) = parser.lines.get(parser.pos) {
@@ -117,10 +127,25 @@ fn is_item(text: &str) -> bool {
 struct Parser {
     lines: Vec<Line>,
     pos: usize,
+    /// How many `node` calls are open: every level of nesting passes through `node`.
+    depth: usize,
 }
 
 impl Parser {
     fn node(&mut self, indent: usize) -> Result<Yaml, String> {
+        if self.depth >= MAX_DEPTH {
+            let number = self.lines.get(self.pos).map_or(0, |l| l.number);
+            return Err(format!(
+                "line {number}: nested more than {MAX_DEPTH} levels deep; a calibration file needs a few"
+            ));
+        }
+        self.depth += 1;
+        let value = self.node_inner(indent);
+        self.depth -= 1;
+        value
+    }
+
+    fn node_inner(&mut self, indent: usize) -> Result<Yaml, String> {
         let Some(line) = self.lines.get(self.pos) else {
             return Ok(Yaml::Null);
         };
@@ -263,4 +288,27 @@ fn scalar_or_flow(text: &str, line: usize) -> Result<Yaml, String> {
         return Ok(Yaml::Null);
     }
     Ok(Yaml::Scalar(unquote(text).to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nesting_is_bounded() {
+        // `- - … 1`: one node per dash, plus the scalar.
+        let ok = format!("{}1\n", "- ".repeat(MAX_DEPTH - 1));
+        assert!(parse_yaml(&ok).is_ok());
+        let deep = format!("{}1\n", "- ".repeat(MAX_DEPTH));
+        let err = parse_yaml(&deep).unwrap_err();
+        assert!(err.contains("more than 64 levels"), "{err}");
+        let hostile = format!("{}1\n", "- ".repeat(50_000));
+        assert!(parse_yaml(&hostile).is_err());
+        // Nested mappings count the same way.
+        let maps: String = (0..100)
+            .map(|i| format!("{}k{i}:\n", " ".repeat(i)))
+            .collect();
+        let err = parse_yaml(&maps).unwrap_err();
+        assert!(err.contains("levels deep"), "{err}");
+    }
 }
