@@ -25,6 +25,11 @@ pub struct PerceptionConfig {
     pub models: Vec<ModelConfig>,
 }
 
+/// The most intra-op threads a model may ask for. More threads than cores only add
+/// contention, and ONNX Runtime starts them all when a model is opened: `threads = 100000`
+/// asked the system for 100,000 threads per model.
+pub const MAX_THREADS: usize = 256;
+
 /// Where ONNX Runtime is and how many threads it may use.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -383,8 +388,14 @@ impl PerceptionConfig {
                 "more than one depth model: a scene has one depth map".into()
             ));
         }
-        if self.runtime.threads == Some(0) {
-            return Err(err("`runtime.threads` must be at least 1".into()));
+        if let Some(n) = self.runtime.threads {
+            if !(1..=MAX_THREADS).contains(&n) {
+                let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+                return Err(err(format!(
+                    "`runtime.threads` is {n}; it must be between 1 and {MAX_THREADS} \
+                     (this machine has {cores} cores; leave it out for ONNX Runtime's default)"
+                )));
+            }
         }
         let mut terrains = BTreeSet::new();
         let mut objects = BTreeSet::new();

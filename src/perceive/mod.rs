@@ -36,6 +36,7 @@ use image::RgbImage;
 use merge::Merged;
 use ort::session::{Session, SessionOutputs};
 
+use crate::scene::image_io::decode_checked;
 use crate::scene::{Camera, Scene, SceneParts, DEFAULT_MAX_RANGE_M};
 
 pub use camera::ResolvedCamera;
@@ -88,7 +89,8 @@ impl Perception {
 /// Reads a PNG or JPEG as RGB.
 pub fn read_image(path: &Path) -> Result<RgbImage, PerceiveError> {
     let bytes = std::fs::read(path).map_err(|e| PerceiveError::io(path, e))?;
-    let img = image::load_from_memory(&bytes).map_err(|e| PerceiveError::Image {
+    // The header's pixel count is checked before the pixels are allocated.
+    let img = decode_checked(&bytes, None).map_err(|e| PerceiveError::Image {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
