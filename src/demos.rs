@@ -24,21 +24,27 @@
 //! scene = "scenes/street-2"
 //! mask = "scenes/street-2/labels.png" # 8-bit: 0 unlabelled, k = the k-th label
 //! ```
-//! Feature names are written as in programs: a builtin, with its class argument.
-//! `weight` (default 1) scales a demonstration's constraints.
+//! Feature names are written as in programs: a builtin, with its class argument; each
+//! value must have its feature's type and range ([`features`]), and every error says
+//! which demonstration and which key, at which line. `weight` (default 1) scales a
+//! demonstration's constraints.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use ndarray::Array2;
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::check::program::DomainInfo;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::eval::FeatureSource;
 use crate::ir::FeatureRef;
+use crate::scene::image_io::decode_checked;
 use crate::syntax::ast::ClassKind;
+
+pub mod features;
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct DemoFile {
@@ -59,12 +65,37 @@ pub struct DemoSpec {
     pub weight: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scene: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_pairs",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub points: Option<Vec<[u32; 2]>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mask: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub features: Option<BTreeMap<String, FeatureValue>>,
+}
+
+/// `points = [[x, y], …]`. Serde fills a `[u32; 2]` from the first two numbers of
+/// `[1, 2, 3]` and drops the third, so each point is read as a list that must have two.
+fn exact_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[u32; 2]>>, D::Error> {
+    let Some(points) = Option::<Vec<Vec<u32>>>::deserialize(d)? else {
+        return Ok(None);
+    };
+    points
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            <[u32; 2]>::try_from(p).map_err(|p| {
+                D::Error::custom(format!(
+                    "point {} of `points` is {p:?}, but a point is [x, y]: two pixel coordinates",
+                    i + 1
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map(Some)
 }
 
 /// A feature's value in a feature-vector demonstration.
@@ -122,6 +153,17 @@ fn invalid(file: &Path, message: impl Into<String>) -> Diagnostic {
 /// Reads and validates a demonstrations file. `labels` is the preference's label set;
 /// mask files are decoded here (their k-th value is the k-th label).
 pub fn load(path: &Path, labels: &[String]) -> Result<Vec<Demo>, Diagnostic> {
+    load_for(path, labels, None)
+}
+
+/// [`load`], and when the program's `domain` is given every `terrain` value must be one of
+/// its terrain classes (or unclassified terrain); without it that is checked when a
+/// program reads the value.
+pub fn load_for(
+    path: &Path,
+    labels: &[String],
+    domain: Option<&DomainInfo>,
+) -> Result<Vec<Demo>, Diagnostic> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         invalid(
             path,
@@ -132,10 +174,12 @@ pub fn load(path: &Path, labels: &[String]) -> Result<Vec<Demo>, Diagnostic> {
         )
     })?;
     let file: DemoFile = toml::from_str(&text).map_err(|e| {
+        let line = e.span().map(|s| line_at(&text, s.start));
+        let place = line.map(|l| format!(", line {l}")).unwrap_or_default();
         invalid(
             path,
             format!(
-                "{} is not a valid demonstrations file: {}",
+                "{} is not a valid demonstrations file{place}: {}",
                 path.display(),
                 e.message()
             ),
@@ -143,48 +187,105 @@ pub fn load(path: &Path, labels: &[String]) -> Result<Vec<Demo>, Diagnostic> {
         .with_hint("see the format in the README (`[[demo]]` tables)")
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let source = Source { path, text: &text };
     file.demos
         .iter()
         .enumerate()
-        .map(|(i, spec)| validate(path, &base, i, spec, labels))
+        .map(|(i, spec)| validate(&source, &base, i, spec, labels, domain))
         .collect()
 }
 
+/// A demonstrations file being validated, for messages that say where.
+struct Source<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    /// An error about the `index`-th demonstration (or its feature `key`), with its line.
+    fn invalid(&self, index: usize, key: Option<&str>, message: impl Into<String>) -> Diagnostic {
+        let place = match line_of(self.text, index, key) {
+            Some(line) => format!("{}:{line}", self.path.display()),
+            None => self.path.display().to_string(),
+        };
+        Diagnostic::error(codes::DEMOS_INVALID, message).with_note(format!("in {place}"))
+    }
+}
+
+/// The line of the `index`-th `[[demo]]`, or of its feature `key`. The file is parsed a
+/// second time, keeping spans, only when a message needs a line.
+fn line_of(text: &str, index: usize, key: Option<&str>) -> Option<usize> {
+    #[derive(Deserialize)]
+    struct Spans {
+        #[serde(default)]
+        demo: Vec<toml::Spanned<DemoSpans>>,
+    }
+    #[derive(Deserialize)]
+    struct DemoSpans {
+        #[serde(default)]
+        features: BTreeMap<String, toml::Spanned<toml::Value>>,
+    }
+    let spans: Spans = toml::from_str(text).ok()?;
+    let demo = spans.demo.get(index)?;
+    let at = match key {
+        Some(k) => demo.get_ref().features.get(k)?.span().start,
+        None => demo.span().start,
+    };
+    Some(line_at(text, at))
+}
+
+fn line_at(text: &str, byte: usize) -> usize {
+    text.get(..byte).map_or(0, |t| t.matches('\n').count()) + 1
+}
+
 fn validate(
-    path: &Path,
+    source: &Source,
     base: &Path,
     index: usize,
     spec: &DemoSpec,
     labels: &[String],
+    domain: Option<&DomainInfo>,
 ) -> Result<Demo, Diagnostic> {
+    let invalid = |message: String| source.invalid(index, None, message);
     let id = spec.id.clone().unwrap_or_else(|| format!("#{}", index + 1));
     let check_label = |l: &str| -> Result<String, Diagnostic> {
         if labels.iter().any(|x| x == l) {
             Ok(l.to_string())
         } else {
-            Err(invalid(
-                path,
-                format!("demonstration {id} is labelled `{l}`, which is not one of the preference's labels ({})", labels.join(", ")),
+            Err(invalid(format!("demonstration {id} is labelled `{l}`, which is not one of the preference's labels ({})", labels.join(", ")),
             ))
         }
     };
     let weight = spec.weight.unwrap_or(1.0);
     if !(weight.is_finite() && weight > 0.0) {
-        return Err(invalid(
-            path,
-            format!("demonstration {id} has weight {weight}; weights must be positive"),
-        ));
+        return Err(invalid(format!(
+            "demonstration {id} has weight {weight}; weights must be positive"
+        )));
     }
     let kind = match (&spec.features, &spec.scene) {
         (Some(features), None) => {
             let label = spec.label.as_deref().ok_or_else(|| {
-                invalid(
-                    path,
-                    format!("demonstration {id} has features but no `label`"),
-                )
+                invalid(format!("demonstration {id} has features but no `label`"))
+            })?;
+            let label = check_label(label)?;
+            let checked = match domain {
+                Some(domain) => features::check(features)
+                    .and_then(|()| features::check_terrain(features, &domain.terrains)),
+                None => features::check(features),
+            };
+            checked.map_err(|p| {
+                let d = source.invalid(
+                    index,
+                    Some(&p.key),
+                    format!("demonstration {id}: {}", p.message),
+                );
+                match p.hint {
+                    Some(h) => d.with_hint(h),
+                    None => d,
+                }
             })?;
             DemoKind::Features {
-                label: check_label(label)?,
+                label,
                 features: features.clone(),
             }
         }
@@ -193,17 +294,13 @@ fn validate(
             match (&spec.points, &spec.mask) {
                 (Some(points), None) => {
                     let label = spec.label.as_deref().ok_or_else(|| {
-                        invalid(
-                            path,
-                            format!("demonstration {id} has points but no `label`"),
-                        )
+                        invalid(format!("demonstration {id} has points but no `label`"))
                     })?;
                     let label = check_label(label)?;
                     if points.is_empty() {
-                        return Err(invalid(
-                            path,
-                            format!("demonstration {id} has an empty `points` list"),
-                        ));
+                        return Err(invalid(format!(
+                            "demonstration {id} has an empty `points` list"
+                        )));
                     }
                     DemoKind::Pixels {
                         scene,
@@ -224,20 +321,16 @@ fn validate(
                     }
                 }
                 _ => {
-                    return Err(invalid(
-                        path,
-                        format!(
-                            "demonstration {id} on a scene needs exactly one of `points` or `mask`"
-                        ),
-                    ))
+                    return Err(invalid(format!(
+                        "demonstration {id} on a scene needs exactly one of `points` or `mask`"
+                    )))
                 }
             }
         }
         _ => {
-            return Err(invalid(
-                path,
-                format!("demonstration {id} needs either `features` or a `scene` (not both)"),
-            ))
+            return Err(invalid(format!(
+                "demonstration {id} needs either `features` or a `scene` (not both)"
+            )))
         }
     };
     Ok(Demo {
@@ -253,14 +346,17 @@ fn read_mask(
     labels: &[String],
     id: &str,
 ) -> Result<Vec<(u32, u32, String)>, Diagnostic> {
-    let img = image::open(path)
-        .map_err(|e| {
-            Diagnostic::error(
-                codes::DEMOS_INVALID,
-                format!("cannot read the label mask {}: {e}", path.display()),
-            )
-            .with_note(format!("for demonstration {id}"))
-        })?
+    let unreadable = |e: String| {
+        Diagnostic::error(
+            codes::DEMOS_INVALID,
+            format!("cannot read the label mask {}: {e}", path.display()),
+        )
+        .with_note(format!("for demonstration {id}"))
+    };
+    let bytes = std::fs::read(path).map_err(|e| unreadable(e.to_string()))?;
+    // Its size is checked against the scene's later; the header's pixel count now.
+    let img = decode_checked(&bytes, None)
+        .map_err(|e| unreadable(e.to_string()))?
         .to_luma8();
     let mut pixels = Vec::new();
     for (x, y, v) in img.enumerate_pixels() {
@@ -297,6 +393,18 @@ pub struct FeatureVector<'a> {
     pub domain: &'a DomainInfo,
 }
 
+/// The error for demonstration `id` that a features check found, where no file is known.
+fn problem_diagnostic(id: &str, problem: features::FeatureProblem) -> Diagnostic {
+    let d = Diagnostic::error(
+        codes::DEMOS_INVALID,
+        format!("demonstration {id}: {}", problem.message),
+    );
+    match problem.hint {
+        Some(h) => d.with_hint(h),
+        None => d,
+    }
+}
+
 impl FeatureSource for FeatureVector<'_> {
     fn shape(&self) -> (usize, usize) {
         (1, 1)
@@ -317,13 +425,17 @@ impl FeatureSource for FeatureVector<'_> {
         let v = match value {
             FeatureValue::Bool(b) => *b as u8 as f32,
             FeatureValue::Number(x) => *x as f32,
-            FeatureValue::Text(t) if t == "absent" || t == "inf" => f32::INFINITY,
-            FeatureValue::Text(t) => match self.domain.terrains.iter().position(|c| c == t) {
-                Some(i) => i as f32,
-                // A terrain perception saw but the domain does not name (the paper's
-                // "NAT"): equal to no class.
-                None => -1.0,
-            },
+            FeatureValue::Text(t) if features::ABSENT.contains(&t.as_str()) => f32::INFINITY,
+            // A terrain name (the only other text `load` accepts).
+            FeatureValue::Text(t) => {
+                features::check_terrain(self.features, &self.domain.terrains)
+                    .map_err(|p| problem_diagnostic(self.id, p))?;
+                match self.domain.terrains.iter().position(|c| c == t) {
+                    Some(i) => i as f32,
+                    // Terrain the paper's perception saw but no class names: no class.
+                    None => -1.0,
+                }
+            }
         };
         Ok(Arc::new(Array2::from_elem((1, 1), v)))
     }
@@ -392,12 +504,25 @@ pub fn import_ssr(dir: &Path) -> Result<DemoFile, Diagnostic> {
                 .as_f64()
                 .ok_or_else(|| bad(format!("feature `{name}` is not a number")))?;
             let (key, v) = if name == "terrain" {
-                let t = TERRAINS
-                    .get(number as usize)
-                    .ok_or_else(|| bad(format!("unknown terrain id {number}")))?;
+                // `as usize` would make -1.5 id 0, the sidewalk.
+                let t = (number.fract() == 0.0 && number >= 0.0)
+                    .then(|| TERRAINS.get(number as usize))
+                    .flatten()
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "feature `terrain` is {number}, but terrain ids are 0 to {} ({})",
+                            TERRAINS.len() - 1,
+                            TERRAINS.join(", ")
+                        ))
+                    })?;
                 ("terrain".to_string(), FeatureValue::Text(t.to_string()))
             } else if name == "in_the_way" {
-                ("in_the_way".to_string(), FeatureValue::Bool(number != 0.0))
+                if number != 0.0 && number != 1.0 {
+                    return Err(bad(format!(
+                        "feature `in_the_way` is {number}, but it is 0 or 1"
+                    )));
+                }
+                ("in_the_way".to_string(), FeatureValue::Bool(number == 1.0))
             } else if name == "slope" {
                 ("slope".to_string(), FeatureValue::Number(number))
             } else if let Some(class) = name.strip_prefix("distance_to_") {
@@ -409,6 +534,14 @@ pub fn import_ssr(dir: &Path) -> Result<DemoFile, Diagnostic> {
             };
             features.insert(key, v);
         }
+        // What `load` would refuse is refused here, naming the JSON file and its key.
+        features::check(&features).map_err(|p| {
+            let d = bad(format!("`ldips_features`: {}", p.message));
+            match p.hint {
+                Some(h) => d.with_hint(h),
+                None => d,
+            }
+        })?;
         demos.push(DemoSpec {
             id: file.file_stem().map(|s| s.to_string_lossy().into_owned()),
             label: Some(label),

@@ -183,7 +183,11 @@ pub fn run(args: ExplainArgs) -> i32 {
         if !path.exists() {
             return super::usage_error(&format!("cannot read {}: no such file", path.display()));
         }
-        let demos = match crate::demos::load(path, &program.preferences[pref].labels) {
+        let demos = match crate::demos::load_for(
+            path,
+            &program.preferences[pref].labels,
+            Some(&program.domain),
+        ) {
             Ok(d) => d,
             Err(d) => return fail(d),
         };

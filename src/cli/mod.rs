@@ -260,7 +260,12 @@ pub fn preference_and_demos(
             demos.display()
         )));
     }
-    let loaded = crate::demos::load(demos, &program.preferences[pref].labels).map_err(fail)?;
+    let loaded = crate::demos::load_for(
+        demos,
+        &program.preferences[pref].labels,
+        Some(&program.domain),
+    )
+    .map_err(fail)?;
     Ok((pref, loaded))
 }
 

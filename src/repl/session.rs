@@ -642,7 +642,8 @@ impl Session {
 
     fn load_demos(&mut self, file: &Path) -> Result<Vec<Output>, Reported> {
         let labels = self.labels()?;
-        let loaded = demos::load(file, &labels).map_err(Reported::bare)?;
+        let loaded = demos::load_for(file, &labels, Some(&self.compiled.checked.program.domain))
+            .map_err(Reported::bare)?;
         let n = loaded.len();
         self.demos.extend(loaded);
         Ok(vec![Output::Text(format!(
