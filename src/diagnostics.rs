@@ -351,6 +351,7 @@ pub mod codes {
         UNCONSTRAINED_HOLE = "W0708" "unconstrained-hole";
         STATED_VALUE_CONTRADICTED = "W0709" "stated-value-contradicted";
         SOLVER_MEMORY = "W0710" "solver-memory-limit";
+        TIME_LIMIT_BEFORE_SEARCH = "E0711" "time-limit-before-search";
         UNFILLED_HOLES = "E0801" "unfilled-holes";
         UNSUPPORTED_FEATURE = "E0802" "unsupported-feature";
         AMBIGUOUS_PREFERENCE = "E0803" "ambiguous-preference";

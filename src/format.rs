@@ -349,7 +349,8 @@ impl<'a> Printer<'a> {
                     None => ("", ""),
                 };
                 line = format!(
-                    "{line:w$} optimal {open}{} .. {}{close}",
+                    "{line:w$} {} {open}{} .. {}{close}",
+                    crate::writeback::range_word(e.proven),
                     number(lo),
                     number(hi),
                     w = 4 + width + 3 + value_width

@@ -35,6 +35,8 @@ pub struct LearnedValue {
     pub optimal: Option<(f64, f64)>,
     /// Whether each end of `optimal` belongs to it; `None` when written without brackets.
     pub optimal_closed: Option<(bool, bool)>,
+    /// Written `optimal` (proven) rather than `within` (a time limit cut the search).
+    pub proven: bool,
     /// The `from "…"` of its block: which demonstrations it was learned from.
     pub source: Option<String>,
     pub file: FileId,
@@ -279,6 +281,7 @@ fn attach_learned(
                         .as_ref()
                         .map(|(lo, hi)| (lo.canonical(), hi.canonical())),
                     optimal_closed: entry.optimal_closed,
+                    proven: entry.proven,
                     source: source.clone(),
                     file: *file,
                     span: entry.span.clone(),

@@ -103,24 +103,36 @@ impl<'a> PartialEvaluator<'a> {
         label: usize,
     ) -> Result<Formula, Diagnostic> {
         let values = self.values(demo, pixel)?;
-        let mut alternatives = Vec::new();
-        let mut earlier_fail: Vec<Formula> = Vec::new();
-        for rule in &self.program.rules {
-            let cond = match rule.condition {
-                Some(c) => as_formula(&values[c]),
-                None => Formula::Const(true),
-            };
+        // A decision list gives `label` when some rule gives it and every earlier rule
+        // fails. Written flat (one alternative per rule, each repeating the failures
+        // before it) that is quadratic in the rules: 500 rules made residuals of 125,000
+        // atoms and learning took 17 GB. Nested from the last rule back, each rule's
+        // condition appears once: `c ? gives : rest`, i.e. `(c ∧ gives) ∨ (¬c ∧ rest)`,
+        // which folds to `c ∨ rest` or `¬c ∧ rest` when the rule's result is known.
+        let rules = &self.program.rules;
+        // Rules after the first `otherwise` are never reached.
+        let reached = rules
+            .iter()
+            .position(|r| r.condition.is_none())
+            .map_or(rules.len(), |i| i + 1);
+        let mut rest = Formula::Const(false);
+        for rule in rules[..reached].iter().rev() {
             let gives = self.result_is(&values, rule.result, label);
-            let mut parts = earlier_fail.clone();
-            parts.push(cond.clone());
-            parts.push(gives);
-            alternatives.push(Formula::And(parts));
-            earlier_fail.push(cond.not());
-            if rule.condition.is_none() {
-                break;
-            }
+            let Some(c) = rule.condition else {
+                rest = gives;
+                continue;
+            };
+            let cond = as_formula(&values[c]);
+            rest = match gives {
+                Formula::Const(true) => Formula::Or(vec![cond, rest]),
+                Formula::Const(false) => Formula::And(vec![cond.not(), rest]),
+                gives => Formula::Or(vec![
+                    Formula::And(vec![cond.clone(), gives]),
+                    Formula::And(vec![cond.not(), rest]),
+                ]),
+            };
         }
-        Ok(Formula::Or(alternatives))
+        Ok(rest)
     }
 
     /// Whether the rule result at `node` is `label` (results may be `if … then … else`).

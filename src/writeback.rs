@@ -26,6 +26,9 @@ use crate::syntax::{parse_file, Parsed};
 pub struct NewValue {
     pub value: f64,
     pub interval: Option<Interval>,
+    /// Whether the interval is proven: the search finished and widened it fully (written
+    /// `optimal`; otherwise `within`).
+    pub proven: bool,
 }
 
 /// Returns the program text with `values` (by hole name, without `?`) written back.
@@ -155,8 +158,8 @@ fn learned_block(
 ) -> String {
     let mut lines = Vec::new();
     for hole in &holes.holes {
-        let (value, interval) = match values.get(&hole.name) {
-            Some(v) => (v.value, v.interval),
+        let (value, interval, proven) = match values.get(&hole.name) {
+            Some(v) => (v.value, v.interval, v.proven),
             None => match &hole.learned {
                 Some(l) => (
                     l.value,
@@ -169,6 +172,7 @@ fn learned_block(
                             hi_closed,
                         }
                     }),
+                    l.proven,
                 ),
                 None => continue,
             },
@@ -186,13 +190,8 @@ fn learned_block(
         };
         let mut line = format!("    ?{} = {written}{unit}", hole.name);
         if let Some(i) = interval {
-            line.push_str(&format!(
-                " optimal {}{} .. {}{}",
-                if i.lo_closed { "[" } else { "(" },
-                number(i.lo),
-                number(i.hi),
-                if i.hi_closed { "]" } else { ")" }
-            ));
+            line.push(' ');
+            line.push_str(&interval_text(&i, proven));
         }
         lines.push(line);
     }
@@ -204,6 +203,29 @@ fn learned_block(
         "/// {summary}\nlearned from \"{quoted}\" {{\n{}\n}}\n",
         lines.join("\n")
     )
+}
+
+/// A learned interval as the learned block writes it: `optimal [1.9 .. 2.4)`, or
+/// `within …` when not proven (see [`range_word`]).
+pub fn interval_text(i: &Interval, proven: bool) -> String {
+    format!(
+        "{} {}{} .. {}{}",
+        range_word(proven),
+        if i.lo_closed { "[" } else { "(" },
+        number(i.lo),
+        number(i.hi),
+        if i.hi_closed { "]" } else { ")" }
+    )
+}
+
+/// The word before a learned interval: `optimal` when the search proved it, `within` when
+/// a time limit cut the search (the range keeps the best objective found).
+pub fn range_word(proven: bool) -> &'static str {
+    if proven {
+        "optimal"
+    } else {
+        "within"
+    }
 }
 
 /// A number as `.syn` text: short, exact enough, `inf` for infinity. NaN (a feature with
@@ -246,11 +268,26 @@ mod tests {
                     lo_closed: false,
                     hi_closed: true,
                 }),
+                proven: true,
             },
         );
         let out = write_back(&c, &values, "demos.toml", "Learned from 3 demonstrations.").unwrap();
         assert!(out.contains("distance_to(car) > ?_1"), "{out}");
         assert!(out.contains("?_1 = 2.5 m optimal (2 .. 3]"), "{out}");
+        // A value the time limit cut is written `within`, and reads back as not proven.
+        values.get_mut("_1").unwrap().proven = false;
+        let cut = write_back(&c, &values, "demos.toml", "Cut.").unwrap();
+        assert!(cut.contains("?_1 = 2.5 m within (2 .. 3]"), "{cut}");
+        let again = compile_str("p.syn", &cut);
+        assert!(!again.has_errors(), "{:?}", again.diagnostics);
+        let learned = again
+            .checked
+            .program
+            .holes
+            .holes
+            .iter()
+            .find_map(|h| h.learned.as_ref());
+        assert!(learned.is_some_and(|l| !l.proven), "{cut}");
         assert!(out.contains("?s  = 1 deg"), "{out}");
         assert!(!out.contains("/// old"), "{out}");
         let again = compile_str("p.syn", &out);

@@ -60,6 +60,8 @@ pub enum SolverChoice {
 }
 
 pub fn run(args: LearnArgs) -> i32 {
+    // The time limit bounds the whole command, reading and compiling included.
+    let started = std::time::Instant::now();
     if args.from_sentences {
         return super::sketch::learn_from_sentences(&args);
     }
@@ -95,6 +97,7 @@ pub fn run(args: LearnArgs) -> i32 {
             memory_mb: args.memory_limit,
         },
         recency_half_life: args.recency_half_life,
+        deadline: started.checked_add(Duration::from_secs_f64(args.time_limit)),
     };
     let scenes = super::scenes::SceneDirs::new(program);
     let result = match learn(program, pref, &demos, &scenes, &options) {
@@ -104,11 +107,12 @@ pub fn run(args: LearnArgs) -> i32 {
     let warnings = crate::learn::warnings(&result, args.time_limit);
     let values = result.new_values();
     let summary = format!(
-        "Learned by `synapse learn` from {} demonstrations ({} satisfied, {} of {} labelled pixels).",
+        "Learned by `synapse learn` from {} demonstrations ({} satisfied, {} of {} labelled pixels).{}",
         result.demos.len(),
         result.satisfied_demos(),
         result.satisfied_pixels(),
-        result.labelled_pixels
+        result.labelled_pixels,
+        result.limit_note()
     );
     let target = if args.write {
         Some(program_path.clone())
@@ -200,6 +204,7 @@ fn to_json(r: &LearnResult, program: Option<&String>) -> serde_json::Value {
             "inside": s.inside,
         })).collect::<Vec<_>>(),
         "optimal": r.solution.optimal,
+        "intervals_maximal": r.solution.intervals_maximal,
         "solver": format!("{:?}", r.solution.backend).to_lowercase(),
         "constraints": r.constraints,
         "seconds": r.solution.stats.elapsed.as_secs_f64(),
@@ -219,10 +224,14 @@ fn print_text(r: &LearnResult) {
         r.satisfied_pixels(),
         r.labelled_pixels,
         format!("{:?}", r.solution.backend).to_lowercase(),
-        if r.solution.optimal {
+        if r.proven() {
             ", optimal"
+        } else if r.solution.optimal && r.solution.backend == Backend::Z3 {
+            ", optimal (atoms over several holes: each interval is its value alone)"
+        } else if r.solution.optimal {
+            ", optimal objective (the time limit stopped widening the intervals)"
         } else {
-            ", time limit reached"
+            ", time limit reached: the best found, not proven optimal"
         }
     );
     let width = r.holes.iter().map(|h| h.name.len()).max().unwrap_or(0);
@@ -232,15 +241,11 @@ fn print_text(r: &LearnResult) {
             crate::check::types::Type::Degrees => " deg",
             _ => "",
         };
-        let i = &h.interval;
         outln!(
-            "  {:width$} = {}{unit}   optimal {}{} .. {}{}",
+            "  {:width$} = {}{unit}   {}",
             h.name,
             number(h.value),
-            if i.lo_closed { "[" } else { "(" },
-            number(i.lo),
-            number(i.hi),
-            if i.hi_closed { "]" } else { ")" },
+            crate::writeback::interval_text(&h.interval, r.proven()),
         );
     }
     for d in r.demos.iter().filter(|d| !d.satisfied()) {

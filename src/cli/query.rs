@@ -170,12 +170,9 @@ fn print_text(result: &LearnResult, proposals: &[Proposal]) {
                         _ => "",
                     };
                     format!(
-                        "{name} (now {}{unit}, optimal {}{} .. {}{})",
+                        "{name} (now {}{unit}, {})",
                         number(v),
-                        if iv.lo_closed { "[" } else { "(" },
-                        number(iv.lo),
-                        number(iv.hi),
-                        if iv.hi_closed { "]" } else { ")" }
+                        crate::writeback::interval_text(&iv, result.proven())
                     )
                 }
                 None => name.clone(),

@@ -427,8 +427,13 @@ pub fn learn_from_sentences(args: &LearnArgs) -> i32 {
         Ok(p) => p,
         Err(e) => return fail(e.into()),
     };
+    // Each step of the lifelong loop learns within the time limit.
     let options = LearnOptions {
         recency_half_life: args.recency_half_life,
+        limits: crate::solve::Limits {
+            time: std::time::Duration::from_secs_f64(args.time_limit),
+            memory_mb: args.memory_limit,
+        },
         ..LearnOptions::default()
     };
     let name = preference.unwrap_or_else(|| format!("is_{}", labels[0]));

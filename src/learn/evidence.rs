@@ -272,6 +272,7 @@ pub struct Breakpoint {
 }
 
 /// Per hole (problem order), its breakpoints sorted by value.
+#[derive(Default)]
 pub struct Breakpoints {
     pub per_hole: Vec<Vec<Breakpoint>>,
 }
@@ -293,7 +294,8 @@ pub fn breakpoints(
     values: &[f64],
     bounds: &[(f64, f64)],
     hole_count: usize,
-) -> Result<Breakpoints, Diagnostic> {
+    deadline: Option<std::time::Instant>,
+) -> Result<Option<Breakpoints>, Diagnostic> {
     let mut per_hole: Vec<Vec<Breakpoint>> = vec![Vec::new(); hole_ids.len()];
     let setting = |pick: &dyn Fn(usize) -> f64| {
         let mut holes: Vec<Option<f64>> = vec![None; hole_count];
@@ -307,6 +309,9 @@ pub fn breakpoints(
     let high = setting(&|i| bounds.get(i).map_or(f64::INFINITY, |b| b.1));
     for (s, scene) in scenes.iter().enumerate() {
         for site in sites {
+            if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+                return Ok(None);
+            }
             let hole_id = hole_ids[site.hole];
             let mut seen = vec![false; scene.width * scene.height];
             for (k, others) in [&now, &low, &high].into_iter().enumerate() {
@@ -372,7 +377,7 @@ pub fn breakpoints(
     for list in &mut per_hole {
         list.sort_by(|a, b| a.value.total_cmp(&b.value));
     }
-    Ok(Breakpoints { per_hole })
+    Ok(Some(Breakpoints { per_hole }))
 }
 
 fn decided_pixels(a: &LabelMap, b: &LabelMap) -> Vec<usize> {

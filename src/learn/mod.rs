@@ -28,6 +28,7 @@ mod stated;
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use crate::check::program::Program;
 use crate::check::types::Type;
@@ -74,6 +75,10 @@ pub struct LearnOptions {
     pub limits: Limits,
     /// Weight demonstration i (of n) by 2^-((n-1-i)/h): the newest count most.
     pub recency_half_life: Option<f64>,
+    /// When the whole of learning must be over: turning demonstrations into constraints,
+    /// the search and placing the values. `None`: `limits.time` from the start of
+    /// [`learn`]. A command sets it from its own start, so that reading and compiling count.
+    pub deadline: Option<Instant>,
 }
 
 impl Default for LearnOptions {
@@ -82,8 +87,41 @@ impl Default for LearnOptions {
             backend: Backend::Auto,
             limits: Limits::default(),
             recency_half_life: None,
+            deadline: None,
         }
     }
+}
+
+impl LearnOptions {
+    /// The deadline of learning that starts now.
+    fn deadline_from(&self, now: Instant) -> Instant {
+        self.deadline.unwrap_or_else(|| {
+            now.checked_add(self.limits.time)
+                .unwrap_or(now + std::time::Duration::from_secs(7 * 24 * 3600))
+        })
+    }
+}
+
+/// Pixels turned into constraints between two looks at the clock.
+const PIXELS_PER_CLOCK_CHECK: usize = 64;
+
+/// The error when the time limit runs out before the search could start.
+fn out_of_time_building(
+    options: &LearnOptions,
+    done: usize,
+    total: usize,
+    pixels: usize,
+) -> Diagnostic {
+    Diagnostic::error(
+        codes::TIME_LIMIT_BEFORE_SEARCH,
+        format!(
+            "the time limit ({} s) ran out while the demonstrations were turned into \
+             constraints ({done} of {total} demonstrations, {pixels} labelled pixels done); \
+             nothing was learned",
+            crate::writeback::number(options.limits.time.as_secs_f64())
+        ),
+    )
+    .with_hint("raise --time-limit, or learn from fewer or smaller demonstrations")
 }
 
 /// How the learned program does on one demonstration.
@@ -159,6 +197,9 @@ pub struct LearnResult {
     /// Distinct residuals after merging, and labelled pixels before.
     pub constraints: usize,
     pub labelled_pixels: usize,
+    /// The time limit came before the unlabelled pixels were read as evidence: the values
+    /// were placed inside their intervals by the rule alone.
+    pub evidence_skipped: bool,
 }
 
 impl LearnResult {
@@ -170,10 +211,32 @@ impl LearnResult {
                 let value = crate::writeback::NewValue {
                     value: h.value,
                     interval: Some(h.interval),
+                    proven: self.proven(),
                 };
                 (h.name.trim_start_matches('?').to_string(), value)
             })
             .collect()
+    }
+
+    /// Whether the search proved the objective optimal and every interval was widened
+    /// to its maximal range: only then are the intervals called "optimal".
+    pub fn proven(&self) -> bool {
+        self.solution.optimal && self.solution.intervals_maximal
+    }
+
+    /// What the learned block's summary adds when the result is not [`proven`](Self::proven).
+    pub fn limit_note(&self) -> &'static str {
+        match (self.solution.optimal, self.solution.intervals_maximal) {
+            (true, true) => "",
+            (true, false) => {
+                " The time limit stopped widening the intervals: they keep the objective, \
+                 but may be narrower than the optimal ones (`within`)."
+            }
+            (false, _) => {
+                " The time limit cut the search: the values are the best found, not proven \
+                 optimal (`within`)."
+            }
+        }
     }
 
     pub fn satisfied_demos(&self) -> usize {
@@ -342,7 +405,12 @@ pub fn build_residuals(
     let mut seen_features: Vec<(usize, &BTreeMap<String, crate::demos::FeatureValue>)> = Vec::new();
     let mut feature_conflicts: Vec<(usize, usize)> = Vec::new();
     let n = demos.len();
+    let deadline = options.deadline;
+    let time_up = || deadline.is_some_and(|d| Instant::now() >= d);
     for (i, demo) in demos.iter().enumerate() {
+        if time_up() {
+            return Err(out_of_time_building(options, i, n, labelled_pixels));
+        }
         let recency = recency(options, i, n);
         // Integer weights for the solver: three decimals of the demonstration's weight.
         let weight = ((demo.weight * recency * 1000.0).round() as u64).max(1);
@@ -404,6 +472,9 @@ pub fn build_residuals(
                                 scene.display()
                             ),
                         ));
+                    }
+                    if labelled_pixels.is_multiple_of(PIXELS_PER_CLOCK_CHECK) && time_up() {
+                        return Err(out_of_time_building(options, i, n, labelled_pixels));
                     }
                     let pixel = *y as usize * fields.width + *x as usize;
                     let label = label_index[label.as_str()];
@@ -592,21 +663,39 @@ pub fn learn(
             "there are no demonstrations to learn from",
         ));
     }
+    let deadline = options.deadline_from(Instant::now());
+    let options = &LearnOptions {
+        deadline: Some(deadline),
+        ..options.clone()
+    };
     let lowered = lower(program, pref)?;
     let residuals = build_residuals(program, &lowered, demos, scenes, options)?;
     let sites = sites(&lowered, &residuals.hole_ids);
     let clicks = clicks(demos, &lowered, &residuals.scenes, options);
     let stated = stated_values(demos, program, &residuals.hole_ids, &sites);
     let mut guide_error = None;
+    let mut evidence_cut = false;
     let mut guide = |values: &[f64]| -> Vec<ValueEvidence> {
         if guide_error.is_some() || (residuals.scenes.is_empty() && stated.is_empty()) {
+            return Vec::new();
+        }
+        if Instant::now() >= deadline {
+            // Evidence only moves values within their intervals: without it they are
+            // placed by the rule alone, and the report says so.
+            evidence_cut = true;
             return Vec::new();
         }
         let mut evidence = if residuals.scenes.is_empty() {
             vec![ValueEvidence::default(); residuals.hole_ids.len()]
         } else {
-            match guide_evidence(program, &lowered, &sites, &residuals, &clicks, values) {
-                Ok(e) => e,
+            match guide_evidence(
+                program, &lowered, &sites, &residuals, &clicks, values, deadline,
+            ) {
+                Ok(Some(e)) => e,
+                Ok(None) => {
+                    evidence_cut = true;
+                    return Vec::new();
+                }
                 Err(d) => {
                     guide_error = Some(d);
                     return Vec::new();
@@ -620,13 +709,17 @@ pub fn learn(
         }
         evidence
     };
-    let mut solution = solve::solve_guided(
-        &residuals.problem,
-        options.backend,
-        &options.limits,
-        &mut guide,
-    )
-    .map_err(|e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")))?;
+    // The search gets what is left of the time limit.
+    let limits = Limits {
+        time: deadline
+            .saturating_duration_since(Instant::now())
+            .max(std::time::Duration::from_millis(1)),
+        ..options.limits
+    };
+    let mut solution =
+        solve::solve_guided(&residuals.problem, options.backend, &limits, &mut guide).map_err(
+            |e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")),
+        )?;
     if let Some(d) = guide_error {
         return Err(d);
     }
@@ -678,10 +771,12 @@ pub fn learn(
         constraints: residuals.problem.soft.len(),
         labelled_pixels: residuals.labelled_pixels,
         solution,
+        evidence_skipped: evidence_cut,
     })
 }
 
 /// The evidence the value rule gets at `values` (problem order): see `evidence`.
+/// `None` when `deadline` came first.
 fn guide_evidence(
     program: &Program,
     lowered: &Lowered,
@@ -689,7 +784,8 @@ fn guide_evidence(
     residuals: &Residuals,
     clicks: &[Click],
     values: &[f64],
-) -> Result<Vec<ValueEvidence>, Diagnostic> {
+    deadline: Instant,
+) -> Result<Option<Vec<ValueEvidence>>, Diagnostic> {
     let bounds: Vec<(f64, f64)> = residuals
         .problem
         .holes
@@ -703,7 +799,14 @@ fn guide_evidence(
         values,
         &bounds,
         program.holes.len(),
+        Some(deadline),
     )?;
+    let Some(found) = found else {
+        return Ok(None);
+    };
+    if Instant::now() >= deadline {
+        return Ok(None);
+    }
     let mut holes = vec![None; program.holes.len()];
     for (i, &h) in residuals.hole_ids.iter().enumerate() {
         holes[h] = values.get(i).copied();
@@ -713,13 +816,13 @@ fn guide_evidence(
         .iter()
         .map(|s| crate::eval::evaluate(lowered, s, &holes))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(value_evidence(
+    Ok(Some(value_evidence(
         &found,
         &residuals.scenes,
         &current,
         clicks,
         values,
-    ))
+    )))
 }
 
 /// The labelled points of point demonstrations, as clicks on the sampled scenes.

@@ -110,6 +110,7 @@ pub fn query(
             (spec.lo, spec.hi)
         })
         .collect();
+    // No deadline (so never `None`): a query is one pass over a sample of pixels.
     let found = breakpoints(
         &sites,
         &hole_ids,
@@ -117,7 +118,9 @@ pub fn query(
         &values,
         &bounds,
         program.holes.len(),
-    )?;
+        None,
+    )?
+    .unwrap_or_default();
     let mut labelled = labelled_pixels(demos);
     labelled.extend(options.exclude.iter().cloned());
     let mut hole_values = vec![None; program.holes.len()];

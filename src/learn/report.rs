@@ -41,6 +41,33 @@ pub fn warnings(result: &LearnResult, time_limit: f64) -> Vec<Diagnostic> {
             .with_hint("raise --time-limit for a proven optimum")
         });
     }
+    if result.evidence_skipped {
+        out.push(
+            Diagnostic::warning(
+                codes::SOLVER_TIMEOUT,
+                format!(
+                    "the time limit ({time_limit} s) came before the unlabelled pixels were read: \
+                     each value is placed inside its interval without their evidence"
+                ),
+            )
+            .with_hint("raise --time-limit for values that generalise better"),
+        );
+    }
+    if result.solution.optimal
+        && !result.solution.intervals_maximal
+        && result.solution.backend == crate::solve::Backend::Exact
+    {
+        out.push(
+            Diagnostic::warning(
+                codes::SOLVER_TIMEOUT,
+                format!(
+                    "the time limit ({time_limit} s) stopped widening the intervals: each keeps \
+                     the optimal objective but may be narrower than the optimal one (written `within`)"
+                ),
+            )
+            .with_hint("raise --time-limit for the optimal intervals"),
+        );
+    }
     out.extend(result.conflicts.iter().map(|c| c.diagnostic()));
     let missed: Vec<&str> = result
         .demos

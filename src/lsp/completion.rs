@@ -39,6 +39,7 @@ pub const KEYWORDS: &[&str] = &[
     "learned",
     "from",
     "optimal",
+    "within",
     "true",
     "false",
     "inf",

@@ -73,7 +73,11 @@ pub fn hole_facts(hole: &Hole) -> Vec<String> {
         Some(l) => {
             let mut line = format!("learned value: {}", quantity(l.value, hole.ty));
             if let Some((lo, hi)) = l.optimal {
-                line.push_str(&format!(", optimal {lo} .. {}", quantity(hi, hole.ty)));
+                line.push_str(&format!(
+                    ", {} {lo} .. {}",
+                    crate::writeback::range_word(l.proven),
+                    quantity(hi, hole.ty)
+                ));
             }
             facts.push(line);
             if let Some(source) = &l.source {

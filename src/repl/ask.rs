@@ -209,13 +209,7 @@ fn changes(before: &[(String, f64, Type)], after: &LearnResult) -> String {
             _ => "",
         };
         let iv = h.interval;
-        let interval = format!(
-            "optimal {}{} .. {}{}",
-            if iv.lo_closed { "[" } else { "(" },
-            number(iv.lo),
-            number(iv.hi),
-            if iv.hi_closed { "]" } else { ")" }
-        );
+        let interval = crate::writeback::interval_text(&iv, after.proven());
         match before.iter().find(|b| b.0 == h.name) {
             Some((_, old, _)) if *old == h.value => same.push(h.name.clone()),
             Some((_, old, _)) => moved.push(format!(

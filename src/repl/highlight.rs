@@ -15,6 +15,7 @@ const KEYWORDS: &[&str] = &[
     "learned",
     "from",
     "optimal",
+    "within",
     "import",
     "when",
     "otherwise",

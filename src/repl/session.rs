@@ -803,9 +803,10 @@ impl Session {
     pub(super) fn adopt(&mut self, result: &LearnResult) -> Result<Vec<Output>, Reported> {
         let values = result.new_values();
         let summary = format!(
-            "Learned in the REPL from {} demonstrations ({} satisfied).",
+            "Learned in the REPL from {} demonstrations ({} satisfied).{}",
             result.demos.len(),
-            result.satisfied_demos()
+            result.satisfied_demos(),
+            result.limit_note()
         );
         let text = write_back(&self.compiled, &values, "repl", &summary)
             .map_err(|d| self.reported(vec![d]))?;

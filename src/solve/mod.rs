@@ -356,6 +356,7 @@ fn finish(
     let posteriors = placed.posteriors;
     let mut s = report_values(problem, placed.values, |_| Vec::new(), optimal, stats);
     s.intervals = intervals;
+    s.intervals_maximal = placed.maximal;
     s.posteriors = posteriors;
     s.backend = backend;
     s
@@ -383,6 +384,8 @@ fn report_values(
         total_weight: problem.total_weight(),
         satisfied,
         optimal,
+        // Without a grid the intervals are the values themselves.
+        intervals_maximal: false,
         hard_satisfied,
         backend: Backend::Z3,
         stats,

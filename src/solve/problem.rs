@@ -330,6 +330,10 @@ pub struct Solution {
     pub satisfied: Vec<bool>,
     /// True when the solver proved the objective optimal; false after a time limit.
     pub optimal: bool,
+    /// True when each interval is the maximal range around its value (the others fixed)
+    /// that keeps the objective; false when a time limit stopped widening them, or there
+    /// is no grid to widen on (z3 on atoms over several holes).
+    pub intervals_maximal: bool,
     /// False only when a time limit hit before any point satisfying the hard formulas was
     /// found; the values are then a best effort.
     pub hard_satisfied: bool,

@@ -57,6 +57,11 @@ pub struct Placed {
     pub point: Vec<u32>,
     /// Per hole, the posterior its value is the median of (empty without evidence).
     pub posteriors: Vec<Vec<Segment>>,
+    /// Whether every interval is the maximal one around its value with the other values
+    /// where they ended. False when the deadline stopped the rounds before a round that
+    /// moved nothing: an interval may then be narrower (down to its value's one cell) or
+    /// computed before another hole moved.
+    pub maximal: bool,
 }
 
 /// Places values and intervals (see the module docs). Past `deadline` no new round
@@ -81,9 +86,18 @@ pub fn place(
         n
     ];
     let mut posteriors = vec![Vec::new(); n];
+    let mut maximal = false;
     for round in 0..=MAX_ROUNDS {
         let mut moved = false;
         for h in 0..n {
+            if round == 0 && Instant::now() >= deadline {
+                // Out of time before this hole's profile: it keeps its cell, the one
+                // range of values known to keep the objective without a scan.
+                intervals[h] = interval(&c.consts[h], point[h], point[h]);
+                values[h] = representative(&c.consts[h], point[h]);
+                moved = true;
+                continue;
+            }
             let prof = profile(c, h, &point);
             let blo = c.bounds[h].0;
             let here = (point[h] - blo) as usize;
@@ -117,7 +131,13 @@ pub fn place(
             point[h] = cell;
             values[h] = v;
         }
-        if !moved || Instant::now() >= deadline {
+        if !moved || round == MAX_ROUNDS {
+            // A round that moved nothing computed every interval at the final point;
+            // so did the last round, which only refreshes them.
+            maximal = true;
+            break;
+        }
+        if Instant::now() >= deadline {
             break;
         }
     }
@@ -126,6 +146,7 @@ pub fn place(
         intervals,
         point,
         posteriors,
+        maximal,
     }
 }
 

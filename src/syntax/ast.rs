@@ -150,6 +150,10 @@ pub struct LearnedEntry {
     /// Whether each end of `optimal` belongs to it (`[1.9 .. 2.4)`); `None` when the
     /// interval was written without brackets.
     pub optimal_closed: Option<(bool, bool)>,
+    /// `optimal` (true: the search proved the objective optimal and the interval maximal)
+    /// or `within` (false: a time limit cut the search; the range keeps the best
+    /// objective found).
+    pub proven: bool,
     pub span: Span,
 }
 

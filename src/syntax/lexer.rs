@@ -59,6 +59,9 @@ pub enum Tok {
     From,
     #[token("optimal")]
     Optimal,
+    /// `within`: a learned interval the search did not prove optimal (a time limit).
+    #[token("within")]
+    Within,
     #[token("true")]
     True,
     #[token("false")]
@@ -165,6 +168,7 @@ impl Tok {
             Tok::Learned => "learned",
             Tok::From => "from",
             Tok::Optimal => "optimal",
+            Tok::Within => "within",
             Tok::True => "true",
             Tok::False => "false",
             Tok::Inf => "inf",

@@ -26,7 +26,7 @@ syn iskeyword @,48-57,_,192-255
 syn keyword synapseConditional when otherwise if then else
 syn keyword synapseLogical     and or not
 syn keyword synapseOperatorWord in
-syn keyword synapseLearned     learned from optimal
+syn keyword synapseLearned     learned from optimal within
 syn keyword synapseBoolean     true false
 syn keyword synapseStructure   domain
 syn keyword synapseInclude     import nextgroup=synapseModule skipwhite
