@@ -75,15 +75,22 @@ fn a_limit_that_runs_out_before_the_search_is_a_coded_error() {
 }
 
 #[test]
-fn hundreds_of_rules_stay_within_the_limit_and_a_cut_is_not_called_optimal() {
+fn hundreds_of_rules_stay_within_the_limit() {
     // Before: 500 rules made residuals quadratic in the rules; `--time-limit 0.1` ran
     // for minutes and took 17 GB before the operating system killed it.
     let tmp = tempfile::tempdir().unwrap();
     let program = many_rules(tmp.path(), 500);
+    learn_within(&program, 3.0);
+}
+
+#[test]
+fn a_search_the_limit_cuts_is_written_within_not_optimal() {
+    let tmp = tempfile::tempdir().unwrap();
     let limit = 3.0;
-    let took = learn_within(&many_rules(tmp.path(), 60), limit);
-    assert!(took.is_some(), "60 rules learn within {limit} s");
-    learn_within(&program, limit);
+    // 30 rules, 60 holes over the three masks: the residuals take a fraction of the limit,
+    // the search far more than it.
+    let took = learn_within(&many_rules(tmp.path(), 30), limit);
+    assert!(took.is_some(), "30 rules reach the search within {limit} s");
 }
 
 /// Learns `program` with a time limit of `limit` seconds and checks what it promises:
