@@ -81,3 +81,22 @@ fn a_sentence_and_a_file_name_with_escapes_are_shown_escaped() {
     assert_inert(&stdout);
     assert!(stdout.contains("evil\\u{1b}]0;title\\u{7}.syn"), "{stdout}");
 }
+
+#[test]
+fn usage_errors_quote_arguments_escaped() {
+    let out = exits(
+        synapse().args([
+            "learn",
+            "x.syn",
+            "--demos",
+            "d.toml",
+            "--time-limit",
+            "\x1b]0;pwn\x07",
+        ]),
+        2,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // clap's plain rendering drops the control sequences; what remains is inert.
+    assert_inert(&stderr);
+    assert!(stderr.contains("--time-limit"), "{stderr}");
+}

@@ -118,9 +118,14 @@ pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let code = if e.use_stderr() { EXIT_USAGE } else { EXIT_OK };
-            let _ = e.print();
-            return code;
+            if !e.use_stderr() {
+                // --help and --version: our own text.
+                let _ = e.print();
+                return EXIT_OK;
+            }
+            // A usage error quotes the arguments, which may hold terminal controls.
+            errln!("{}", e.render().to_string().trim_end());
+            return EXIT_USAGE;
         }
     };
     match cli.command {
