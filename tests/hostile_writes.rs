@@ -53,6 +53,19 @@ fn fmt_through_a_symlink_formats_the_target_and_keeps_the_link() {
         "{formatted}"
     );
     exits(synapse().args(["fmt", "--check"]).arg(&messy), 0);
+
+    // A chain of links is followed to its end; every link stays a link.
+    let (_, messy) = programs(tmp.path());
+    let second = tmp.path().join("second.syn");
+    std::os::unix::fs::symlink("link.syn", &second).unwrap();
+    exits(synapse().arg("fmt").arg(&second), 0);
+    for l in [&link, &second] {
+        assert!(std::fs::symlink_metadata(l)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+    exits(synapse().args(["fmt", "--check"]).arg(&messy), 0);
 }
 
 #[cfg(unix)]
