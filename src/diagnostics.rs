@@ -355,5 +355,6 @@ pub mod codes {
         UNSUPPORTED_FEATURE = "E0802" "unsupported-feature";
         AMBIGUOUS_PREFERENCE = "E0803" "ambiguous-preference";
         PERCEPTION = "E0804" "perception-failed";
+        INTERRUPTED = "E0805" "interrupted";
     }
 }

@@ -4,11 +4,15 @@
 //! fields (or scalars, which never get expanded), boolean nodes are byte masks. The
 //! decision list is applied last: a pixel takes the label of the first rule whose mask
 //! holds there; pixels no rule covers get [`NO_LABEL`].
+//!
+//! Evaluation can be cancelled ([`evaluate_cancellable`]): between tiles, and before each
+//! feature field through [`Cancellable`], which any other reader of fields can use too.
 
 use std::sync::Arc;
 
 use ndarray::Array2;
 
+use crate::cancel::Cancel;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::{FeatureRef, Lowered, Node};
 use crate::syntax::ast::{ArithOp, ClassKind, CmpOp};
@@ -110,9 +114,21 @@ pub fn evaluate(
     scene: &dyn FeatureSource,
     holes: &[Option<f64>],
 ) -> Result<LabelMap, Diagnostic> {
+    evaluate_cancellable(program, scene, holes, &Cancel::never())
+}
+
+/// [`evaluate`] that stops with an `E0805 interrupted` error, and no label map, soon after
+/// `cancel` is requested: before the next feature field or the next tile.
+pub fn evaluate_cancellable(
+    program: &Lowered,
+    scene: &dyn FeatureSource,
+    holes: &[Option<f64>],
+    cancel: &Cancel,
+) -> Result<LabelMap, Diagnostic> {
     let (height, width) = scene.shape();
     let n = height * width;
-    let plan = Plan::new(program, scene, holes)?;
+    let scene = Cancellable::new(scene, cancel.clone());
+    let plan = Plan::new(program, &scene, holes)?;
     let mut tiles = plan.tiles(program);
     let mut pixels = vec![NO_LABEL; n];
     let labels = program.labels.len();
@@ -125,6 +141,7 @@ pub fn evaluate(
     };
     let mut start = 0;
     while start < n {
+        cancel.check()?;
         let len = TILE.min(n - start);
         tiles.begin(start, len);
         // The decision list: the first rule that holds labels the pixel. Conditions are
@@ -657,6 +674,50 @@ impl FeatureSource for crate::scene::Scene {
     }
 }
 
+/// A feature source that refuses every field (an `E0805 interrupted` error) once `cancel`
+/// is requested: fields are what costs, so whatever reads them stops before the next one.
+pub struct Cancellable<S> {
+    source: S,
+    cancel: Cancel,
+}
+
+impl<S: FeatureSource> Cancellable<S> {
+    pub fn new(source: S, cancel: Cancel) -> Self {
+        Cancellable { source, cancel }
+    }
+}
+
+impl<S: FeatureSource> FeatureSource for Cancellable<S> {
+    fn shape(&self) -> (usize, usize) {
+        self.source.shape()
+    }
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        self.cancel.check()?;
+        self.source.field(feature)
+    }
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        self.source.class_value(kind, name)
+    }
+    fn exact(&self, feature: &FeatureRef) -> Option<f64> {
+        self.source.exact(feature)
+    }
+}
+
+impl<T: FeatureSource + ?Sized> FeatureSource for &T {
+    fn shape(&self) -> (usize, usize) {
+        (**self).shape()
+    }
+    fn field(&self, feature: &FeatureRef) -> Result<Arc<Array2<f32>>, Diagnostic> {
+        (**self).field(feature)
+    }
+    fn class_value(&self, kind: ClassKind, name: &str) -> Option<f32> {
+        (**self).class_value(kind, name)
+    }
+    fn exact(&self, feature: &FeatureRef) -> Option<f64> {
+        (**self).exact(feature)
+    }
+}
+
 impl<T: FeatureSource + ?Sized> FeatureSource for Arc<T> {
     fn shape(&self) -> (usize, usize) {
         (**self).shape()
@@ -735,5 +796,38 @@ mod tests {
         let map = evaluate(&l, &scene, &[Some(2.0)]).unwrap();
         assert_eq!(map.pixels, vec![0, 1, 2, 1]);
         assert!(evaluate(&l, &scene, &[None]).is_err());
+    }
+
+    /// A cancelled evaluation gives no label map, and neither does reading its fields.
+    #[test]
+    fn a_requested_cancel_stops_evaluation() {
+        let c = compile_str(
+            "t.syn",
+            "domain { objects car terrains road }\n\
+             preference p -> {near, far} { near when distance_to(car) < 2 m  far otherwise }",
+        );
+        assert!(!c.has_errors(), "{:?}", c.diagnostics);
+        let l = lower(&c.checked.program, 0).unwrap();
+        let field = Array2::from_shape_vec((100, 100), vec![1.0; 10_000]).unwrap();
+        let scene = Fields {
+            h: 100,
+            w: 100,
+            fields: HashMap::from([("distance_to(car)".to_string(), Arc::new(field))]),
+            terrains: vec!["road".into()],
+        };
+        let cancel = Cancel::new();
+        let map = evaluate_cancellable(&l, &scene, &[], &cancel).unwrap();
+        assert_eq!(map, evaluate(&l, &scene, &[]).unwrap());
+        cancel.request();
+        let stopped = evaluate_cancellable(&l, &scene, &[], &cancel).unwrap_err();
+        assert_eq!(stopped.code, codes::INTERRUPTED);
+        let reader = Cancellable::new(&scene, cancel);
+        let feature = FeatureRef {
+            builtin: "distance_to".into(),
+            class: Some("car".into()),
+        };
+        assert!(scene.field(&feature).is_ok());
+        assert_eq!(reader.shape(), (100, 100));
+        assert_eq!(reader.field(&feature).unwrap_err().code, codes::INTERRUPTED);
     }
 }

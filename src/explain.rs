@@ -13,6 +13,7 @@ use std::collections::BTreeSet;
 
 use serde_json::{json, Value as Json};
 
+use crate::cancel::{Cancel, Cancelled};
 use crate::check::program::{Program, TExpr, TExprKind};
 use crate::check::types::Type;
 use crate::demos::{Demo, DemoKind, FeatureVector};
@@ -921,6 +922,23 @@ pub fn explain_demos(
     holes: &[Option<f64>],
     limits: &Limits,
 ) -> Result<DemosExplanation, Diagnostic> {
+    let never = Cancel::never();
+    explain_demos_cancellable(program, sources, pref, demos, scenes, holes, limits, &never)
+}
+
+/// [`explain_demos`] that stops with an `E0805 interrupted` error, and no explanation,
+/// soon after `cancel` is requested: before the next demonstration or solver question.
+#[allow(clippy::too_many_arguments)] // explain_demos's, and the cancel
+pub fn explain_demos_cancellable(
+    program: &Program,
+    sources: &SourceMap,
+    pref: usize,
+    demos: &[Demo],
+    scenes: &dyn SceneProvider,
+    holes: &[Option<f64>],
+    limits: &Limits,
+    cancel: &Cancel,
+) -> Result<DemosExplanation, Diagnostic> {
     // One time limit for the whole search for conflicts, as for learning.
     let started = std::time::Instant::now();
     let deadline = started
@@ -962,6 +980,7 @@ pub fn explain_demos(
         if now[d] {
             continue;
         }
+        cancel.check()?;
         let path = match &demo.kind {
             DemoKind::Features { features, .. } => {
                 let source = FeatureVector {
@@ -990,9 +1009,11 @@ pub fn explain_demos(
         let conflict = if cut {
             None
         } else {
-            match minimal_conflict(&residuals, d, &now, demos, deadline, limits.memory_mb) {
+            let stop = (deadline, cancel);
+            match minimal_conflict(&residuals, d, &now, demos, stop, limits.memory_mb) {
                 Ok(c) => Some(c),
                 Err(Halt::Failed(e)) => return Err(e),
+                Err(Halt::Interrupted) => return Err(Cancelled.into()),
                 Err(Halt::TimeUp) => {
                     cut = true;
                     None
@@ -1094,6 +1115,8 @@ enum Halt {
     Failed(Diagnostic),
     /// The time limit ran out; the demonstrations left are reported as not analysed.
     TimeUp,
+    /// Stopping was asked for: nothing is reported.
+    Interrupted,
 }
 
 impl From<Diagnostic> for Halt {
@@ -1104,13 +1127,16 @@ impl From<Diagnostic> for Halt {
 
 /// Whether some choice of holes satisfies every constraint of the demonstrations `set`: a
 /// satisfiability question for the solver (the constraints as hard formulas), within what
-/// is left of `deadline`.
+/// is left of `deadline`, unless the cancel was requested.
 fn satisfiable(
     residuals: &Residuals,
     set: &[usize],
-    deadline: std::time::Instant,
+    (deadline, cancel): (std::time::Instant, &Cancel),
     memory_mb: u64,
 ) -> Result<bool, Halt> {
+    if cancel.is_requested() {
+        return Err(Halt::Interrupted);
+    }
     let chosen: BTreeSet<usize> = set
         .iter()
         .flat_map(|d| residuals.demo_constraints[*d].iter().map(|(c, _)| *c))
@@ -1153,10 +1179,10 @@ fn minimal_conflict(
     d: usize,
     now: &[bool],
     demos: &[Demo],
-    deadline: std::time::Instant,
+    stop: (std::time::Instant, &Cancel),
     memory_mb: u64,
 ) -> Result<Vec<String>, Halt> {
-    let sat = |set: &[usize]| satisfiable(residuals, set, deadline, memory_mb);
+    let sat = |set: &[usize]| satisfiable(residuals, set, stop, memory_mb);
     if !sat(&[d])? {
         return Ok(vec![demos[d].id.clone()]);
     }

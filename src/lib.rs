@@ -6,6 +6,7 @@
 //! holes) → `ir` (inlined, pixel-vectorised DAG) → `eval` over `scene` feature fields /
 //! partial evaluation into `solve` (MaxSMT) → `explain`.
 
+pub mod cancel;
 pub mod check;
 pub mod cli;
 pub mod demos;

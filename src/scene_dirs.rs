@@ -8,6 +8,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use crate::cancel::Cancel;
 use crate::check::program::Program;
 use crate::diagnostics::Diagnostic;
 use crate::eval::FeatureSource;
@@ -32,6 +33,12 @@ impl SceneDirs {
     }
 
     pub fn load(&self, dir: &Path) -> Result<Arc<Scene>, Diagnostic> {
+        self.load_cancellable(dir, &Cancel::never())
+    }
+
+    /// [`SceneDirs::load`] that stops (an `E0805 interrupted` error, nothing cached) soon
+    /// after `cancel` is requested.
+    pub fn load_cancellable(&self, dir: &Path, cancel: &Cancel) -> Result<Arc<Scene>, Diagnostic> {
         // A poisoned lock only means another thread panicked while inserting; the map
         // itself is still a valid cache.
         let cached = match self.cache.lock() {
@@ -41,8 +48,9 @@ impl SceneDirs {
         if let Some(scene) = cached {
             return Ok(scene);
         }
-        let scene =
-            Arc::new(Scene::load(dir, Some(self.classes.as_ref())).map_err(Diagnostic::from)?);
+        let scene = Scene::load_cancellable(dir, Some(self.classes.as_ref()), cancel)
+            .map_err(Diagnostic::from)?;
+        let scene = Arc::new(scene);
         match self.cache.lock() {
             Ok(mut cache) => cache.insert(dir.to_path_buf(), scene.clone()),
             Err(poisoned) => poisoned

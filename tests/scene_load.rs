@@ -4,11 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
+use synapse::cancel::Cancel;
 use synapse::diagnostics::{codes, Diagnostic};
 use synapse::scene::npy::write_npy;
 use synapse::scene::{ClassKind, ClassSet, Scene, SceneError};
-use synapse::scenegen::{generate_to_dir, SceneSpec};
+use synapse::scenegen::{generate_parts, generate_to_dir, SceneSpec};
 use tempfile::TempDir;
+
+#[path = "support/big_scene.rs"]
+mod big_scene;
 
 const W: u32 = 64;
 const H: u32 = 36;
@@ -386,4 +390,35 @@ proptest! {
         let (_keep, path) = dir_with_manifest(&text);
         let _ = Scene::load(&path, None);
     }
+}
+
+/// A requested cancel stops loading with `Interrupted` (E0805) and no scene: at once when
+/// it was asked for before, and midway through a load that takes seconds.
+#[test]
+fn a_cancelled_load_gives_no_scene() {
+    let dir = scene_dir();
+    let cancel = Cancel::new();
+    assert!(Scene::load_cancellable(dir.path(), None, &cancel).is_ok());
+    cancel.request();
+    let err = Scene::load_cancellable(dir.path(), None, &cancel).unwrap_err();
+    assert!(matches!(err, SceneError::Interrupted { .. }), "{err}");
+    assert_eq!(Diagnostic::from(err).code, codes::INTERRUPTED);
+    let parts = generate_parts(&SceneSpec::new(W, H, 3)).unwrap();
+    let err = parts.into_scene_cancellable(None, &cancel).unwrap_err();
+    assert!(matches!(err, SceneError::Interrupted { .. }), "{err}");
+
+    let big = tempfile::tempdir().unwrap();
+    big_scene::write_big_scene(big.path(), 6000, 4000, 8);
+    let cancel = Cancel::new();
+    let asker = cancel.clone();
+    let interrupter = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        asker.request();
+    });
+    let loaded = Scene::load_cancellable(big.path(), None, &cancel);
+    interrupter.join().unwrap();
+    assert!(
+        matches!(loaded, Err(SceneError::Interrupted { .. })),
+        "{loaded:?}"
+    );
 }

@@ -95,6 +95,7 @@ pub fn run(args: LearnArgs) -> i32 {
             memory_mb: args.memory_limit,
         },
         recency_half_life: args.recency_half_life,
+        ..LearnOptions::default()
     };
     let scenes = super::scenes::SceneDirs::new(program);
     let result = match learn(program, pref, &demos, &scenes, &options) {

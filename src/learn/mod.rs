@@ -29,6 +29,7 @@ mod stated;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
+use crate::cancel::Cancel;
 use crate::check::program::Program;
 use crate::check::types::Type;
 use crate::demos::{Demo, DemoKind, FeatureVector};
@@ -74,6 +75,9 @@ pub struct LearnOptions {
     pub limits: Limits,
     /// Weight demonstration i (of n) by 2^-((n-1-i)/h): the newest count most.
     pub recency_half_life: Option<f64>,
+    /// Stops the search as its time limit would (the REPL's Ctrl-C; never on the command
+    /// line). The caller that asked drops the result.
+    pub cancel: Cancel,
 }
 
 impl Default for LearnOptions {
@@ -82,6 +86,7 @@ impl Default for LearnOptions {
             backend: Backend::Auto,
             limits: Limits::default(),
             recency_half_life: None,
+            cancel: Cancel::never(),
         }
     }
 }
@@ -620,11 +625,12 @@ pub fn learn(
         }
         evidence
     };
-    let mut solution = solve::solve_guided(
+    let mut solution = solve::solve_cancellable(
         &residuals.problem,
         options.backend,
         &options.limits,
         &mut guide,
+        &options.cancel,
     )
     .map_err(|e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")))?;
     if let Some(d) = guide_error {

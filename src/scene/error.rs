@@ -45,6 +45,8 @@ pub enum SceneError {
         name: String,
         suggestion: Option<String>,
     },
+    /// Loading was asked to stop (the REPL's Ctrl-C) before the scene was complete.
+    Interrupted { path: PathBuf },
 }
 
 /// The path shown for scenes that were built in memory rather than loaded.
@@ -71,7 +73,8 @@ impl SceneError {
             SceneError::Io { path, .. }
             | SceneError::Invalid { path, .. }
             | SceneError::SizeMismatch { path, .. }
-            | SceneError::UnknownClass { path, .. } => path,
+            | SceneError::UnknownClass { path, .. }
+            | SceneError::Interrupted { path } => path,
         }
     }
 
@@ -81,7 +84,8 @@ impl SceneError {
             SceneError::Io { path, .. }
             | SceneError::Invalid { path, .. }
             | SceneError::SizeMismatch { path, .. }
-            | SceneError::UnknownClass { path, .. } => *path = new.to_path_buf(),
+            | SceneError::UnknownClass { path, .. }
+            | SceneError::Interrupted { path } => *path = new.to_path_buf(),
         }
         self
     }
@@ -116,6 +120,9 @@ impl fmt::Display for SceneError {
                 "`{}` names the {kind} class `{name}`, which the program's domain does not declare",
                 path.display()
             ),
+            SceneError::Interrupted { path } => {
+                write!(f, "loading `{}` was interrupted", path.display())
+            }
         }
     }
 }
@@ -145,6 +152,7 @@ impl From<SceneError> for Diagnostic {
                     )),
                 }
             }
+            SceneError::Interrupted { .. } => Diagnostic::error(codes::INTERRUPTED, message),
         }
     }
 }

@@ -5,16 +5,23 @@
 //! What a small file can claim is checked before it costs memory or time: the class
 //! counts and knobs of the manifest before any file is read, and every image's size
 //! from its header (the pixel limit, then the scene's size) before it is decoded.
+//!
+//! Loading can be cancelled ([`Scene::load_cancellable`]): it polls between files, while
+//! decoding (see `image_io`) and every [`PIXELS_PER_POLL`] pixels of the loops over maps
+//! (validation's too), and returns [`SceneError::Interrupted`], never a partial scene.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use image::{DynamicImage, RgbImage};
 
-use super::image_io::decode_checked;
+use super::image_io::decode_checked_cancellable;
 use super::manifest::{DepthSection, Manifest, MANIFEST_VERSION};
 use super::parts::{MAX_OBJECT_CLASSES, MAX_TERRAIN_CLASSES};
-use super::{lidar, npy, ClassSet, Intrinsics, Pose, Scene, SceneError, SceneParts};
+use super::{
+    lidar, npy, ClassSet, Intrinsics, Pose, Scene, SceneError, SceneParts, PIXELS_PER_POLL,
+};
+use crate::cancel::Cancel;
 
 /// The manifest's file name inside a scene directory.
 pub const MANIFEST_FILE: &str = "scene.toml";
@@ -23,6 +30,16 @@ impl Scene {
     /// Loads and validates the scene in `dir`. `allowed` (the program's domain) makes any
     /// other class name an error.
     pub fn load(dir: &Path, allowed: Option<&ClassSet>) -> Result<Scene, SceneError> {
+        Scene::load_cancellable(dir, allowed, &Cancel::never())
+    }
+
+    /// [`Scene::load`] that stops with [`SceneError::Interrupted`] soon after `cancel` is
+    /// requested.
+    pub fn load_cancellable(
+        dir: &Path,
+        allowed: Option<&ClassSet>,
+        cancel: &Cancel,
+    ) -> Result<Scene, SceneError> {
         let manifest_path = dir.join(MANIFEST_FILE);
         let text = std::fs::read_to_string(&manifest_path)
             .map_err(|e| SceneError::io(&manifest_path, e))?;
@@ -41,10 +58,11 @@ impl Scene {
         let loader = Loader {
             dir,
             manifest_path: &manifest_path,
+            cancel,
         };
         loader
             .parts(&manifest)?
-            .into_scene(allowed)
+            .into_scene_cancellable(allowed, cancel)
             .map_err(|e| e.with_path(&manifest_path))
     }
 }
@@ -88,12 +106,20 @@ fn check_manifest_limits(m: &Manifest) -> Result<(), String> {
 struct Loader<'a> {
     dir: &'a Path,
     manifest_path: &'a Path,
+    cancel: &'a Cancel,
 }
 
 impl Loader<'_> {
+    /// `Err(Interrupted)` once stopping was asked for.
+    fn poll(&self) -> Result<(), SceneError> {
+        self.cancel.check().map_err(|_| SceneError::Interrupted {
+            path: self.dir.to_path_buf(),
+        })
+    }
+
     fn parts(&self, m: &Manifest) -> Result<SceneParts, SceneError> {
         let image_path = self.path(&m.image);
-        let image: RgbImage = self.decode(&image_path, None)?.to_rgb8();
+        let image: RgbImage = self.decode(&image_path, None)?.into_rgb8();
         let size = image.dimensions();
         let c = &m.camera;
         let intrinsics = Intrinsics {
@@ -124,6 +150,9 @@ impl Loader<'_> {
                 let table = self.id_table(&m.objects.ids)?;
                 let path = self.path(file);
                 for (i, &id) in ids.iter().enumerate() {
+                    if i % PIXELS_PER_POLL == 0 {
+                        self.poll()?;
+                    }
                     if id == 0 {
                         continue;
                     }
@@ -183,6 +212,7 @@ impl Loader<'_> {
     }
 
     fn read(&self, path: &Path) -> Result<Vec<u8>, SceneError> {
+        self.poll()?;
         std::fs::read(path).map_err(|e| SceneError::io(path, e))
     }
 
@@ -194,7 +224,8 @@ impl Loader<'_> {
         expected: Option<(u32, u32)>,
     ) -> Result<DynamicImage, SceneError> {
         let bytes = self.read(path)?;
-        decode_checked(&bytes, expected).map_err(|e| e.into_scene_error(path))
+        decode_checked_cancellable(&bytes, expected, self.cancel)
+            .map_err(|e| e.into_scene_error(path))
     }
 
     fn check_size(
@@ -233,12 +264,20 @@ impl Loader<'_> {
     fn mask(&self, file: &str, size: (u32, u32)) -> Result<Vec<bool>, SceneError> {
         let path = self.path(file);
         let img = self.decode(&path, Some(size))?;
-        Ok(img
-            .to_luma8()
-            .into_raw()
-            .into_iter()
-            .map(|v| v != 0)
-            .collect())
+        self.convert(&img.into_luma8().into_raw(), |v| v != 0)
+    }
+
+    /// `f` of every value of a decoded map, polling the cancel between pieces.
+    fn convert<T, U>(&self, values: &[T], f: impl Fn(T) -> U) -> Result<Vec<U>, SceneError>
+    where
+        T: Copy,
+    {
+        let mut out = Vec::with_capacity(values.len());
+        for piece in values.chunks(PIXELS_PER_POLL) {
+            self.poll()?;
+            out.extend(piece.iter().map(|&v| f(v)));
+        }
+        Ok(out)
     }
 
     fn id_table(
@@ -277,11 +316,9 @@ impl Loader<'_> {
         if let Some(file) = &d.png_mm {
             let path = self.path(file);
             return match self.decode(&path, Some(size))? {
-                DynamicImage::ImageLuma16(img) => Ok(img
-                    .into_raw()
-                    .into_iter()
-                    .map(|mm| mm as f32 / 1000.0)
-                    .collect()),
+                DynamicImage::ImageLuma16(img) => {
+                    self.convert(&img.into_raw(), |mm| mm as f32 / 1000.0)
+                }
                 other => Err(SceneError::invalid(
                     &path,
                     format!(
@@ -310,6 +347,7 @@ impl Loader<'_> {
                 let ext = lidar::Extrinsics::parse(&text)
                     .map_err(|e| SceneError::invalid(&ext_path, e))?;
                 let radius = l.fill_radius.unwrap_or(lidar::DEFAULT_FILL_RADIUS);
+                self.poll()?;
                 Ok(lidar::depth_map(&points, &ext, k, size.0, size.1, radius))
             }
             None => Err(SceneError::invalid(

@@ -48,6 +48,10 @@ pub use parts::{
 
 use geometry::Geometry;
 
+/// Pixels a loop over a map handles between two polls of a cancel (loading, validating):
+/// a few milliseconds of work even in an unoptimised build.
+const PIXELS_PER_POLL: usize = 1 << 18;
+
 /// Ground points farther than this from the camera are treated like the sky (no ground
 /// point) unless the manifest says otherwise: at that range a pixel spans metres.
 pub const DEFAULT_MAX_RANGE_M: f32 = 60.0;

@@ -12,8 +12,9 @@ use image::RgbImage;
 
 use super::{
     Camera, ClassKind, ClassSet, Intrinsics, Pose, Scene, SceneError, DEFAULT_MAX_RANGE_M,
-    IN_MEMORY,
+    IN_MEMORY, PIXELS_PER_POLL,
 };
+use crate::cancel::Cancel;
 
 /// Everything a scene is made of, before validation.
 #[derive(Debug, Clone)]
@@ -64,7 +65,22 @@ impl SceneParts {
 
     /// Validates the parts and builds the scene. `allowed` is the program's domain.
     pub fn into_scene(self, allowed: Option<&ClassSet>) -> Result<Scene, SceneError> {
+        self.into_scene_cancellable(allowed, &Cancel::never())
+    }
+
+    /// [`SceneParts::into_scene`] that stops with [`SceneError::Interrupted`] within
+    /// [`PIXELS_PER_POLL`] pixels of `cancel` being requested.
+    pub fn into_scene_cancellable(
+        self,
+        allowed: Option<&ClassSet>,
+        cancel: &Cancel,
+    ) -> Result<Scene, SceneError> {
         let mem = Path::new(IN_MEMORY);
+        let poll = || {
+            cancel.check().map_err(|_| SceneError::Interrupted {
+                path: mem.to_path_buf(),
+            })
+        };
         let (w, h) = self.image.dimensions();
         if w == 0 || h == 0 {
             return Err(SceneError::invalid(mem, "the image has no pixels"));
@@ -171,8 +187,11 @@ impl SceneParts {
             ));
         }
         let mut seen = [false; 256];
-        for &t in &self.terrain {
-            seen[t as usize] = true;
+        for piece in self.terrain.chunks(PIXELS_PER_POLL) {
+            poll()?;
+            for &t in piece {
+                seen[t as usize] = true;
+            }
         }
         if let Some(id) = (0..256).find(|&id| {
             seen[id]
@@ -217,14 +236,27 @@ impl SceneParts {
                 format!("the range limit must be between 0 and {MAX_RANGE_LIMIT_M} metres, not {max_range}"),
             ));
         }
-        let depth = self.depth.map(|mut d| {
-            for v in &mut d {
+        let mut depth = self.depth;
+        for piece in depth.iter_mut().flat_map(|d| d.chunks_mut(PIXELS_PER_POLL)) {
+            poll()?;
+            for v in piece {
                 if !(v.is_finite() && *v > 0.0) {
                     *v = f32::INFINITY;
                 }
             }
-            d
-        });
+        }
+        let mut object_pixels = BTreeMap::new();
+        for (name, mask) in &self.objects {
+            let mut pixels = Vec::new();
+            for (k, piece) in mask.chunks(PIXELS_PER_POLL).enumerate() {
+                poll()?;
+                let first = (k * PIXELS_PER_POLL) as u32;
+                let inside = piece.iter().enumerate().filter(|(_, &m)| m);
+                pixels.extend(inside.map(|(i, _)| first + i as u32));
+            }
+            object_pixels.insert(name.clone(), pixels);
+        }
+        poll()?;
 
         Ok(Scene {
             width: w,
@@ -233,16 +265,7 @@ impl SceneParts {
             camera: Camera::new(self.intrinsics, self.pose),
             terrain: self.terrain,
             terrain_classes: self.terrain_classes,
-            object_pixels: self
-                .objects
-                .iter()
-                .map(|(name, mask)| {
-                    let pixels = (0..mask.len() as u32)
-                        .filter(|&i| mask[i as usize])
-                        .collect();
-                    (name.clone(), pixels)
-                })
-                .collect(),
+            object_pixels,
             objects: self.objects,
             depth,
             terrain_marks: self.terrain_marks,

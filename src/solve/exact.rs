@@ -1,9 +1,9 @@
 //! The exact solver: branch and bound over boxes of grid cells.
 //!
-//! Takes a [`Compiled`] problem (every atom on one hole) and a deadline, and produces the
-//! point (one cell per hole) of maximum satisfied soft weight among those satisfying every
-//! hard constraint, with a flag saying whether the search finished (then the point is a
-//! global optimum) or the deadline cut it short (then it is the best found).
+//! Takes a [`Compiled`] problem (every atom on one hole) and when to stop (a deadline, a
+//! cancel), and produces the point (one cell per hole) of maximum satisfied soft weight
+//! among those satisfying every hard constraint, with a flag saying whether the search
+//! finished (then the point is a global optimum) or was stopped (then it is the best found).
 //!
 //! A box is a range of cells per hole. Each box carries only the constraints its ranges
 //! leave *undecided*, plus the weight of those they already satisfy, so deep boxes are
@@ -26,13 +26,12 @@
 //! bounds visited lower cells first). `solve::values` then moves it inside its optimal
 //! intervals.
 
-use std::time::Instant;
-
 use rayon::prelude::*;
 
 use super::grid::{Compiled, Kind, Tri};
 use super::profile::{ascend, hard_part, objective, soft_part};
 use super::trim::trim;
+use super::Stop;
 
 /// Undecided constraints inspected to choose a split.
 pub const SAMPLE: usize = 512;
@@ -72,9 +71,9 @@ pub(super) struct Refined {
     pub hard_false: bool,
 }
 
-pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
+pub fn search(c: &Compiled, stop: Stop) -> Outcome {
     let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-    let seed = ascend(c, start, SEED_ROUNDS, deadline);
+    let seed = ascend(c, start, SEED_ROUNDS, stop.deadline);
     let seed_key = objective(c, &seed);
     let mut point = None;
     let mut best = 0u64;
@@ -105,7 +104,7 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     if outcome.point.is_some() {
         for _ in 0..TRIM_ROUNDS {
             for h in 0..c.holes() {
-                if Instant::now() >= deadline {
+                if stop.now() {
                     return outcome;
                 }
                 match trim(c, &lo, &hi, &root.list, root.sat, h, outcome.best) {
@@ -135,7 +134,7 @@ pub fn search(c: &Compiled, deadline: Instant) -> Outcome {
     }];
     while let Some(mut f) = stack.pop() {
         outcome.nodes += 1;
-        if Instant::now() >= deadline {
+        if stop.now() {
             return outcome;
         }
         let beaten = |bound: u64, o: &Outcome| o.point.is_some() && bound <= o.best;

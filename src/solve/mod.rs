@@ -18,7 +18,8 @@
 //! comparably. Invariants of every returned solution: `satisfied_weight` is the weight of
 //! the soft formulas that evaluate true at `values` (checked by evaluating them), each value
 //! lies in its interval and in its hole's bounds, and a time limit yields a solution with
-//! `optimal == false`, never an error.
+//! `optimal == false`, never an error. A requested [`Cancel`] ([`solve_cancellable`]) stops
+//! the search like a time limit that has just run out.
 //!
 //! z3's model is mapped onto the same grid exactly (the model itself is asked how each
 //! value compares with the constants); a model cut short by the time limit is improved by
@@ -47,6 +48,8 @@ mod values;
 mod z3_backend;
 
 use std::time::Instant;
+
+use crate::cancel::Cancel;
 
 pub use error::SolveError;
 pub(crate) use fast_hash::FastMap;
@@ -82,19 +85,33 @@ pub fn solve_guided(
     limits: &Limits,
     guide: &mut dyn FnMut(&[f64]) -> Vec<ValueEvidence>,
 ) -> Result<Solution, SolveError> {
+    solve_cancellable(problem, backend, limits, guide, &Cancel::never())
+}
+
+/// [`solve_guided`] whose search also stops, as at its time limit (the best point found,
+/// `optimal == false`), soon after `cancel` is requested: within one node of the exact
+/// search, or one poll of z3's watchdog.
+pub fn solve_cancellable(
+    problem: &Problem,
+    backend: Backend,
+    limits: &Limits,
+    guide: &mut dyn FnMut(&[f64]) -> Vec<ValueEvidence>,
+    cancel: &Cancel,
+) -> Result<Solution, SolveError> {
     let started = Instant::now();
     let deadline = started + limits.time;
+    let stop = Stop { deadline, cancel };
     grid::validate(problem)?;
     let mut solution = match backend {
-        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, deadline, guide)?,
+        Backend::Exact => solve_exact(Compiled::new(problem)?, problem, stop, guide)?,
         Backend::Auto => match Compiled::new(problem) {
-            Ok(compiled) => solve_exact(compiled, problem, deadline, guide)?,
+            Ok(compiled) => solve_exact(compiled, problem, stop, guide)?,
             Err(SolveError::UnsupportedShape(_)) => {
-                solve_with_z3(problem, deadline, limits.memory_mb, guide)?
+                solve_with_z3(problem, stop, limits.memory_mb, guide)?
             }
             Err(e) => return Err(e),
         },
-        Backend::Z3 => solve_with_z3(problem, deadline, limits.memory_mb, guide)?,
+        Backend::Z3 => solve_with_z3(problem, stop, limits.memory_mb, guide)?,
     };
     solution.stats.elapsed = started.elapsed();
     Ok(solution)
@@ -164,15 +181,20 @@ pub fn feasible(
         hard,
     };
     grid::validate(&problem)?;
+    let never = Cancel::never();
+    let stop = Stop {
+        deadline,
+        cancel: &never,
+    };
     if exact_supports(&problem) {
-        let outcome = exact::search(&Compiled::new(&problem)?, deadline);
+        let outcome = exact::search(&Compiled::new(&problem)?, stop);
         return Ok(match (outcome.point, outcome.optimal) {
             (Some(_), _) => Some(true),
             (None, true) => Some(false),
             (None, false) => None,
         });
     }
-    match solve_with_z3(&problem, deadline, limits.memory_mb, &mut |_: &[f64]| {
+    match solve_with_z3(&problem, stop, limits.memory_mb, &mut |_: &[f64]| {
         Vec::new()
     }) {
         Ok(solution) if solution.hard_satisfied => Ok(Some(true)),
@@ -192,13 +214,36 @@ pub fn exact_supports(problem: &Problem) -> bool {
 
 type Guide<'a> = &'a mut dyn FnMut(&[f64]) -> Vec<ValueEvidence>;
 
+/// When a search must stop: at its deadline, or once it is asked to.
+#[derive(Clone, Copy)]
+pub(crate) struct Stop<'a> {
+    pub deadline: Instant,
+    pub cancel: &'a Cancel,
+}
+
+impl Stop<'_> {
+    pub fn now(&self) -> bool {
+        self.cancel.is_requested() || Instant::now() >= self.deadline
+    }
+
+    /// The deadline of the work after the search (placing values): its grace past the
+    /// deadline, or none once stopping was asked for.
+    fn polish_deadline(&self) -> Instant {
+        if self.cancel.is_requested() {
+            Instant::now()
+        } else {
+            self.deadline + POLISH_GRACE
+        }
+    }
+}
+
 fn solve_exact(
     compiled: Compiled,
     problem: &Problem,
-    deadline: Instant,
+    stop: Stop,
     guide: Guide,
 ) -> Result<Solution, SolveError> {
-    let outcome = exact::search(&compiled, deadline);
+    let outcome = exact::search(&compiled, stop);
     if outcome.point.is_none() && outcome.optimal {
         return Err(SolveError::Infeasible);
     }
@@ -215,12 +260,12 @@ fn solve_exact(
         backend: Backend::Exact,
         stats,
     };
-    Ok(finish(problem, &compiled, found, deadline, guide))
+    Ok(finish(problem, &compiled, found, stop, guide))
 }
 
 fn solve_with_z3(
     problem: &Problem,
-    deadline: Instant,
+    stop: Stop,
     memory_mb: u64,
     guide: Guide,
 ) -> Result<Solution, SolveError> {
@@ -229,7 +274,7 @@ fn solve_with_z3(
     } else {
         None
     };
-    let answer = z3_backend::solve_z3(problem, compiled.as_ref(), deadline, memory_mb)?;
+    let answer = z3_backend::solve_z3(problem, compiled.as_ref(), stop, memory_mb)?;
     let reason = answer.reason.clone();
     match (&compiled, answer.cells, answer.values) {
         (Some(c), Some(mut cells), _) => {
@@ -245,7 +290,7 @@ fn solve_with_z3(
             let point = if answer.optimal {
                 cells
             } else {
-                profile::ascend(c, cells, 2, deadline + POLISH_GRACE)
+                profile::ascend(c, cells, 2, stop.polish_deadline())
             };
             let found = Found {
                 point,
@@ -253,12 +298,12 @@ fn solve_with_z3(
                 backend: Backend::Z3,
                 stats,
             };
-            Ok(finish(problem, c, found, deadline, guide))
+            Ok(finish(problem, c, found, stop, guide))
         }
         (Some(c), None, _) => {
             // No model before the limit: fall back to the exact solver's seed.
             let start: Vec<u32> = c.bounds.iter().map(|b| b.0).collect();
-            let point = profile::ascend(c, start, 2, deadline + POLISH_GRACE);
+            let point = profile::ascend(c, start, 2, stop.polish_deadline());
             let found = Found {
                 point,
                 optimal: false,
@@ -268,7 +313,7 @@ fn solve_with_z3(
                     ..stats_of(c)
                 },
             };
-            Ok(finish(problem, c, found, deadline, guide))
+            Ok(finish(problem, c, found, stop, guide))
         }
         (None, _, values) => {
             let stats = Stats {
@@ -328,22 +373,20 @@ struct Found {
     stats: Stats,
 }
 
-fn finish(
-    problem: &Problem,
-    c: &Compiled,
-    found: Found,
-    deadline: Instant,
-    guide: Guide,
-) -> Solution {
+fn finish(problem: &Problem, c: &Compiled, found: Found, stop: Stop, guide: Guide) -> Solution {
     let Found {
         point,
         optimal,
         backend,
         stats,
     } = found;
-    let grace = deadline + POLISH_GRACE;
+    let grace = stop.polish_deadline();
     let mut placed = values::place(c, point, &[], grace);
     for _ in 0..GUIDE_ROUNDS {
+        // Evidence only moves values within their intervals; a stopped search skips it.
+        if stop.cancel.is_requested() {
+            break;
+        }
         let evidence = guide(&placed.values);
         if evidence.is_empty() {
             break;

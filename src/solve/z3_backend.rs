@@ -7,16 +7,25 @@
 //!
 //! Limits: the time limit is set as z3's `timeout` and also enforced by a watchdog thread
 //! that interrupts the context, because `Optimize` in z3 4.8.12 does not reliably honour
-//! the parameter in every phase. The memory limit is z3's global `memory_max_size` (MB,
+//! the parameter in every phase. The watchdog also interrupts z3 within [`CANCEL_POLL`] of
+//! a requested cancel.
+//!
+//! Ctrl-C: while `check` runs, z3 4.8.12 takes SIGINT for itself (its own handler cancels
+//! the check), so a Ctrl-C meant for the program would only cut the search short and the
+//! answer would look like a time limit. When z3 stops as cancelled before the deadline and
+//! the watchdog did not ask it to, the signal is therefore raised again once z3 has put
+//! the program's own handler back: the REPL then interrupts the command, the command line
+//! ends as it would have without z3. The memory limit is z3's global `memory_max_size` (MB,
 //! at least [`MIN_MEMORY_MB`]), in force only while `check` runs: an allocation failure
 //! anywhere else (creating the context, building terms, reading the model) makes z3 return
 //! null pointers the bindings do not expect, and crashes the process. Being process-wide,
 //! it also limits z3 runs in other threads meanwhile. An interrupted or out-of-memory run
 //! keeps z3's best model if it has one.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use z3::ast::{Ast, Bool, Real};
 use z3::{Config, Context, Model, Optimize, SatResult};
@@ -24,6 +33,10 @@ use z3::{Config, Context, Model, Optimize, SatResult};
 use super::error::SolveError;
 use super::grid::Compiled;
 use super::problem::{Atom, Cmp, Formula, Problem};
+use super::Stop;
+
+/// How often the watchdog looks at the cancel.
+const CANCEL_POLL: Duration = Duration::from_millis(20);
 
 /// Serialises the setting of z3's process-global parameters.
 static GLOBAL_PARAMS: Mutex<()> = Mutex::new(());
@@ -52,9 +65,10 @@ pub struct Z3Answer {
 pub fn solve_z3(
     problem: &Problem,
     grid: Option<&Compiled>,
-    deadline: Instant,
+    stop: Stop,
     memory_mb: u64,
 ) -> Result<Z3Answer, SolveError> {
+    let deadline = stop.deadline;
     let remaining = deadline.saturating_duration_since(Instant::now());
     let mut cfg = Config::new();
     cfg.set_model_generation(true);
@@ -85,12 +99,24 @@ pub fn solve_z3(
     }
 
     let handle = ctx.handle();
+    let watchdog_interrupted = AtomicBool::new(false);
     let result = std::thread::scope(|scope| {
         let (done, wait) = channel::<()>();
-        let handle = &handle;
-        scope.spawn(move || {
-            if let Err(RecvTimeoutError::Timeout) = wait.recv_timeout(remaining) {
-                handle.interrupt();
+        let (handle, interrupted) = (&handle, &watchdog_interrupted);
+        let interrupt = move || {
+            interrupted.store(true, Ordering::SeqCst);
+            handle.interrupt();
+        };
+        scope.spawn(move || loop {
+            if stop.cancel.is_requested() {
+                return interrupt();
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            match wait.recv_timeout(left.min(CANCEL_POLL)) {
+                Err(RecvTimeoutError::Timeout) if left <= CANCEL_POLL => return interrupt(),
+                Err(RecvTimeoutError::Timeout) => {}
+                // `check` returned: nothing to interrupt.
+                _ => return,
             }
         });
         set_memory_limit(memory_mb.max(MIN_MEMORY_MB));
@@ -108,6 +134,12 @@ pub fn solve_z3(
     let reason = (result == SatResult::Unknown)
         .then(|| opt.get_reason_unknown())
         .flatten();
+    let took_a_ctrl_c = reason.as_deref() == Some("canceled")
+        && !watchdog_interrupted.load(Ordering::SeqCst)
+        && Instant::now() < deadline;
+    if took_a_ctrl_c {
+        pass_on_sigint();
+    }
     let model = opt.get_model();
     let Some(model) = model else {
         return Ok(Z3Answer {
@@ -134,6 +166,15 @@ pub fn solve_z3(
         optimal,
         reason,
     })
+}
+
+/// Raises SIGINT again for the program's own handler (see the module docs).
+fn pass_on_sigint() {
+    #[cfg(unix)]
+    // SAFETY: raising a signal has no memory-safety preconditions.
+    unsafe {
+        libc::raise(libc::SIGINT);
+    }
 }
 
 /// The exact rational value of a finite float, as z3 reads it: the shortest decimal that
