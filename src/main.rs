@@ -1,18 +1,12 @@
 //! The `synapse` binary: a thin shell over the library's command-line front end.
 
-/// The stack the command runs on. Its passes over programs recurse as deep as a program
-/// nests (bounded by the checker: 128 levels an expression, 256 concepts a chain, which
-/// inlining multiplies), and the main thread's 8 MB is not enough for the deepest programs
-/// the checker accepts in an unoptimised build. Only the pages used are ever committed.
-const STACK_BYTES: usize = 1 << 30;
-
 fn main() {
     restore_default_sigpipe();
     // Scenes come one after another in the REPL and in perception; reuse their memory.
     synapse::memory::set_freed_memory(synapse::memory::FreedMemory::KeepForReuse);
     let code = std::thread::Builder::new()
         .name("synapse".into())
-        .stack_size(STACK_BYTES)
+        .stack_size(synapse::cli::STACK_BYTES)
         .spawn(synapse::cli::main)
         .map(|worker| worker.join().unwrap_or(101))
         // No thread (the system refused the stack): run here, with the default stack.

@@ -228,12 +228,89 @@ fn a_cancelled_learn_keeps_the_previous_program() {
         }
     });
     let text: String = outputs.iter().map(|o| o.render(false)).collect();
-    assert_eq!(text, "learning cancelled; the program is unchanged\n");
+    assert_eq!(
+        text,
+        "interrupted: nothing was learned; the program keeps its previous values\n"
+    );
     assert_eq!(s.text(), before);
     assert!(!s.is_dirty());
     // The session is still usable, and learning without a cancel works.
     let out = run(&mut s, "learn");
     assert!(out.contains("2 of 2 demonstrations satisfied"), "{out}");
+}
+
+/// Ctrl-C (the flag set) stops every long command: it answers only that it was
+/// interrupted and what was not done, and the session is exactly as it was before it.
+#[test]
+fn every_long_command_is_interrupted_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = loaded(dir.path(), "examples/dropoff.syn");
+    run(&mut s, ":demo 500 450 good");
+    run(&mut s, ":demo 400 300 bad");
+    let demos = dir.path().join("d.toml");
+    run(&mut s, &format!(":demos save {}", demos.display()));
+    let campus = root().join("examples/scenes/campus");
+    let scene_kept = format!(
+        "the scene was not loaded; {} is still the current scene",
+        campus.display()
+    );
+    let sketch = root().join("examples/dropoff_sketch.syn");
+    let not_loaded = format!(
+        "{} was not loaded; the program is unchanged",
+        sketch.display()
+    );
+    let commands: Vec<(String, &str)> = vec![
+        (format!(":scene {}", campus.display()), &scene_kept),
+        (format!(":load {}", sketch.display()), &not_loaded),
+        (
+            "concept near_car = distance_to(car) < 2 m".into(),
+            "nothing was defined; the program is unchanged",
+        ),
+        (
+            ":says \"safe since it is on a sidewalk\"".into(),
+            "the sentence was not merged; the program is unchanged",
+        ),
+        (
+            format!(":demos {}", demos.display()),
+            "no demonstrations were added (2 as before)",
+        ),
+        (
+            "learn".into(),
+            "nothing was learned; the program keeps its previous values",
+        ),
+        (":ask".into(), "nothing was asked; the program is unchanged"),
+        (":show".into(), "no overlay was made"),
+        ("at 500 450".into(), "the value was not computed"),
+        (
+            "distance_to(car) at 500 450".into(),
+            "the value was not computed",
+        ),
+        (":type slope".into(), "the expression was not checked"),
+        ("explain 500 450".into(), "no explanation was made"),
+        ("explain demos".into(), "no explanation was made"),
+    ];
+    let text = s.text().to_string();
+    let interrupted = AtomicBool::new(true);
+    for (command, said) in &commands {
+        let outputs = s.execute(command, &interrupted);
+        match &outputs[..] {
+            [Output::Interrupted(m)] => assert_eq!(m, said, "{command}"),
+            _ => panic!(
+                "{command}: {}",
+                outputs.iter().map(|o| o.render(false)).collect::<String>()
+            ),
+        }
+        assert_eq!(s.text(), text, "{command}");
+        assert!(!s.is_dirty(), "{command}");
+        assert_eq!(s.demos().len(), 2, "{command}");
+        assert!(!s.is_asking(), "{command}");
+    }
+    assert!(!dir.path().join("overlay-1.png").exists());
+    // Everything still works, on the same program and scene.
+    assert_eq!(run(&mut s, "at 500 450"), "good (rule 2 of `is_dropoff`)\n");
+    assert_eq!(run(&mut s, "terrain at 500 450"), "sidewalk : terrain\n");
+    let out = run(&mut s, ":show");
+    assert!(out.contains("overlay-1.png"), "{out}");
 }
 
 #[test]

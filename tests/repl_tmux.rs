@@ -4,19 +4,25 @@
 #[path = "repl/tmux.rs"]
 mod tmux;
 
+#[path = "support/big_scene.rs"]
+mod big_scene;
+
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use tmux::{available, repl_command, Tmux};
+use tmux::{available, cpu_seconds, repl_command, Tmux};
 
 const WAIT: Duration = Duration::from_secs(90);
+/// How long an interrupted command may take to say so: it answers within milliseconds,
+/// this is for a machine busy with other tests.
+const INTERRUPT_WAIT: Duration = Duration::from_secs(30);
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn start(dir: &Path) -> Tmux {
-    Tmux::start(dir, &repl_command(&root(), dir, ""))
+    Tmux::start(dir, &repl_command(&root(), dir, "", ""))
 }
 
 /// Runs a script from `tests/repl/` (its format is described at the top of each file).
@@ -122,7 +128,7 @@ fn ctrl_c_abandons_input_and_cancels_learning() {
     t.expect("slope : degrees", WAIT);
     let screen = t.screen();
     assert!(
-        screen.contains("learning cancelled; the program is unchanged")
+        screen.contains("interrupted: nothing was learned; the program keeps its previous values")
             || screen.contains("2 of 2 demonstrations satisfied"),
         "{screen}"
     );
@@ -247,4 +253,133 @@ fn ask_proposes_a_pixel_takes_the_answer_and_never_repeats_a_skipped_one() {
             png.display()
         );
     }
+}
+
+/// Ctrl-C while `:scene` loads a scene that takes seconds: the load stops, the previous
+/// scene stays current, and the REPL goes on (also after Ctrl-C at an empty prompt).
+#[test]
+fn ctrl_c_stops_a_long_scene_load_and_keeps_the_previous_scene() {
+    assert!(
+        available(),
+        "these tests drive the REPL in tmux: install tmux"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    // 24 megapixels and 8 masks: about 5 s to load in a debug build.
+    let big = dir.path().join("big");
+    big_scene::write_big_scene(&big, 6000, 4000, 8);
+    let mut t = start(dir.path());
+    t.enter(":load examples/dropoff.syn", WAIT);
+    t.enter(":scene examples/scenes/campus", WAIT);
+    t.expect("scene examples/scenes/campus: 960×540 pixels", WAIT);
+    let load_big = format!(":scene {}", big.display());
+    t.enter(&load_big, WAIT);
+    std::thread::sleep(Duration::from_secs(1));
+    t.keys(&["C-c"]);
+    t.expect(
+        "interrupted: the scene was not loaded; examples/scenes/campus is still the current scene",
+        INTERRUPT_WAIT,
+    );
+    #[cfg(target_os = "linux")]
+    {
+        // The load itself stopped (it had seconds to go), not only the wait for it.
+        let pid = t.program_pid().expect("the REPL's process");
+        let before = cpu_seconds(pid).unwrap();
+        std::thread::sleep(Duration::from_secs(2));
+        let used = cpu_seconds(pid).unwrap() - before;
+        assert!(
+            used < 1.0,
+            "the REPL used {used:.2} s of CPU in the 2 s after Ctrl-C"
+        );
+    }
+    // Pixels are the campus scene's: (500, 450) is above the big scene's horizon.
+    t.enter("terrain at 500 450", WAIT);
+    t.expect("sidewalk : terrain", WAIT);
+    t.wait_prompt(WAIT);
+    t.interrupt(WAIT);
+    // Loading again, uninterrupted, gives the whole scene: nothing half-loaded was kept.
+    t.enter(&load_big, WAIT);
+    t.expect("6000×4000 pixels", WAIT);
+    let screen = t.screen();
+    assert_eq!(screen.matches("6000×4000 pixels").count(), 1, "{screen}");
+    t.enter(":quit", WAIT);
+    t.expect("EXIT=0", WAIT);
+}
+
+/// A sketch and 300 clicks on the campus scene that keep a solver busy for minutes: the
+/// exact solver (`exact.syn`, thresholds on one hole each) and z3 (`sums.syn`, sums of
+/// holes).
+fn write_hard_learning(dir: &Path) {
+    let domain = "domain {\n    objects  barricade, board, bush, car, entrance, person, pole, staircase, tree, wall\n    terrains sidewalk, grass, speedway, tiles, bricks, road\n}\n";
+    let exact = "preference p -> {good, bad} {\n    good when distance_to(car) > ?a and distance_to(person) > ?b and distance_to(pole) > ?c\n              and distance_to(tree) < ?d and depth < ?e\n    good when distance_to(bush) > ?f and distance_to(wall) < ?g and slope < ?h\n    good when distance_to(board) > ?i and distance_to(entrance) < ?j\n    bad  otherwise\n}\n";
+    let sums = "preference p -> {good, bad} {\n    good when distance_to(car) > ?a + ?b and distance_to(person) > ?b + ?c\n              and distance_to(pole) > ?c + ?a and distance_to(tree) < ?d + ?b\n    good when distance_to(bush) > ?e + ?a and distance_to(wall) < ?e + ?c\n    bad  otherwise\n}\n";
+    std::fs::write(dir.join("exact.syn"), format!("{domain}\n{exact}")).unwrap();
+    std::fs::write(dir.join("sums.syn"), format!("{domain}\n{sums}")).unwrap();
+    let mut rng = Rng(0x1ea2_c0de_5eed_0001);
+    let mut demos = String::new();
+    for label in ["good", "bad"] {
+        let points: Vec<String> = (0..150)
+            .map(|_| format!("[{}, {}]", rng.next() % 960, 270 + rng.next() % 270))
+            .collect();
+        demos.push_str(&format!(
+            "[[demo]]\nid = \"{label}\"\nlabel = \"{label}\"\nscene = \"{}\"\npoints = [{}]\n\n",
+            root().join("examples/scenes/campus").display(),
+            points.join(", ")
+        ));
+    }
+    std::fs::write(dir.join("demos.toml"), demos).unwrap();
+}
+
+/// Ctrl-C while `learn` runs stops the solver itself, not only the wait for it (the REPL
+/// uses no CPU afterwards), and keeps the program as it was: with the exact solver, and
+/// with z3, which takes SIGINT for itself while it searches.
+#[test]
+fn ctrl_c_stops_the_solver_and_keeps_the_previous_program() {
+    assert!(
+        available(),
+        "these tests drive the REPL in tmux: install tmux"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    write_hard_learning(dir.path());
+    let command = repl_command(&root(), dir.path(), "", "--time-limit 600");
+    let mut t = Tmux::start(dir.path(), &command);
+    t.enter(":scene examples/scenes/campus", WAIT);
+    for sketch in ["exact.syn", "sums.syn"] {
+        t.enter(
+            &format!(":load {}", dir.path().join(sketch).display()),
+            WAIT,
+        );
+        t.expect("not learned yet)", WAIT);
+        if sketch == "exact.syn" {
+            t.enter(
+                &format!(":demos {}", dir.path().join("demos.toml").display()),
+                WAIT,
+            );
+            t.expect("(2 in all)", WAIT);
+        }
+        t.enter("learn", WAIT);
+        // Long enough for the search to be under way.
+        std::thread::sleep(Duration::from_millis(2500));
+        t.keys(&["C-c"]);
+        t.expect(
+            "interrupted: nothing was learned; the program keeps its previous values",
+            INTERRUPT_WAIT,
+        );
+        #[cfg(target_os = "linux")]
+        {
+            let pid = t.program_pid().expect("the REPL's process");
+            let before = cpu_seconds(pid).unwrap();
+            std::thread::sleep(Duration::from_secs(4));
+            let used = cpu_seconds(pid).unwrap() - before;
+            assert!(
+                used < 1.5,
+                "{sketch}: the REPL used {used:.2} s of CPU in the 4 s after Ctrl-C"
+            );
+        }
+        t.enter("?a at 0 0", WAIT);
+        t.expect("?a has no value yet", WAIT);
+    }
+    let screen = t.screen();
+    assert!(!screen.contains("learned `p`"), "{screen}");
+    t.enter(":quit", WAIT);
+    t.expect("EXIT=0", WAIT);
 }

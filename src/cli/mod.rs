@@ -31,6 +31,13 @@ macro_rules! err {
     };
 }
 
+/// The stack commands run on (the binary's main thread, the REPL's workers). Passes over
+/// programs recurse as deep as a program nests (bounded by the checker: 128 levels an
+/// expression, 256 concepts a chain, which inlining multiplies), and a thread's usual 2 or
+/// 8 MB is not enough for the deepest programs the checker accepts in an unoptimised
+/// build. Only the pages used are ever committed.
+pub const STACK_BYTES: usize = 1 << 30;
+
 mod check;
 mod eval;
 mod explain;

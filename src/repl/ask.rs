@@ -10,14 +10,15 @@
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
+use super::job;
 use super::output::{Output, Reported};
-use super::session::Session;
+use super::session::{interrupted, preview_png, Session};
 use crate::check::types::Type;
 use crate::demos::{Demo, DemoKind};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::evaluate;
+use crate::eval::{evaluate_cancellable, Cancellable, LabelMap};
 use crate::ir::lower;
-use crate::learn::{query, LearnResult, QueryOptions};
+use crate::learn::{query, LearnResult, Proposal, QueryOptions};
 use crate::render::{mark, overlay};
 use crate::writeback::number;
 
@@ -54,42 +55,59 @@ impl Session {
             .with_hint("label a pixel first with `:demo X Y LABEL`")
             .into());
         }
+        let nothing_asked = "nothing was asked; the program is unchanged";
         let Some(result) = self.run_learning(cancel)? else {
-            return Ok(vec![Output::Text("cancelled; nothing asked".into())]);
+            return Ok(interrupted(nothing_asked));
         };
         let program = self.compiled.checked.program.clone();
-        let proposals = query(
-            &program,
-            pref,
-            &self.demos,
-            &result,
-            &self.scenes,
-            std::slice::from_ref(&dir),
-            &QueryOptions {
-                count: 1,
-                exclude: self.skipped.clone(),
-                ..QueryOptions::default()
-            },
-        )
-        .map_err(|d| self.reported(vec![d]))?;
-        let Some(p) = proposals.into_iter().next() else {
+        let fail = |d: Diagnostic| self.reported(vec![d]);
+        let lowered = lower(&program, pref).map_err(fail)?;
+        let (demos, scenes, scene_dir) = (self.demos.clone(), self.scenes.clone(), dir.clone());
+        let options = QueryOptions {
+            count: 1,
+            exclude: self.skipped.clone(),
+            ..QueryOptions::default()
+        };
+        let learned = result.clone();
+        let ir = lowered.clone();
+        // Both the query and the preview read the whole scene.
+        let Some(asked) = job::run(cancel, move |stop| -> Result<_, Diagnostic> {
+            let dirs = std::slice::from_ref(&scene_dir);
+            let proposals = query(&program, pref, &demos, &learned, &scenes, dirs, &options)?;
+            let Some(p) = proposals.into_iter().next() else {
+                return Ok(None);
+            };
+            // The preview: the scene labelled with the values just learned, the pixel marked.
+            let mut values = vec![None; program.holes.len()];
+            for h in &learned.holes {
+                values[h.id] = Some(h.value);
+            }
+            let fields = Cancellable::new(scene.clone(), stop.clone());
+            let map = evaluate_cancellable(&ir, &fields, &values, stop)?;
+            let mut image = overlay(scene.image(), &map, 0.45);
+            mark(&mut image, p.x, p.y);
+            let png = preview_png(&image, stop)?;
+            Ok(Some(Asked {
+                proposal: p,
+                map,
+                png,
+            }))
+        }) else {
+            return Ok(interrupted(nothing_asked));
+        };
+        let Some(Asked {
+            proposal: p,
+            map,
+            png,
+        }) = asked.map_err(fail)?
+        else {
             return Ok(vec![Output::Text(format!(
                 "nothing to ask about {}: every value the demonstrations leave optimal labels \
                  it alike (`:scene DIR` for another scene)",
                 dir.display()
             ))]);
         };
-        // The preview: the scene labelled with the values just learned, the pixel marked.
-        let fail = |d: Diagnostic| self.reported(vec![d]);
-        let lowered = lower(&program, pref).map_err(fail)?;
-        let mut values = vec![None; program.holes.len()];
-        for h in &result.holes {
-            values[h.id] = Some(h.value);
-        }
-        let map = evaluate(&lowered, scene.as_ref(), &values).map_err(fail)?;
-        let mut image = overlay(scene.image(), &map, 0.45);
-        mark(&mut image, p.x, p.y);
-        let path = self.write_preview("ask", &image)?;
+        let path = self.write_preview("ask", &png)?;
         let labels = lowered.labels.join(", ");
         let question = format!(
             "Which label does ({}, {}) have? The program guesses {}; the answer pins down {}.\n\
@@ -170,9 +188,10 @@ impl Session {
         let result = match self.run_learning(cancel) {
             Ok(Some(r)) => r,
             Ok(None) => {
-                out.push(Output::Text(
-                    "learning cancelled; the program is unchanged (`learn` to try again)".into(),
-                ));
+                out.extend(interrupted(format!(
+                    "learning again stopped; {id} is kept, the program is unchanged \
+                     (`learn` to try again)"
+                )));
                 return out;
             }
             Err(r) => {
@@ -182,12 +201,19 @@ impl Session {
         };
         out.push(Output::Text(changes(&q.before, &result)));
         out.extend(self.learn_warnings(&result));
-        match self.adopt(&result) {
+        match self.adopt(&result, cancel) {
             Ok(more) => out.extend(more),
             Err(r) => out.push(Output::Diagnostics(r)),
         }
         out
     }
+}
+
+/// What `:ask` found: the pixel to ask about and its preview.
+struct Asked {
+    proposal: Proposal,
+    map: LabelMap,
+    png: Vec<u8>,
 }
 
 fn hole_values(result: &LearnResult) -> Vec<(String, f64, Type)> {

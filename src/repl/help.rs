@@ -3,7 +3,7 @@
 /// `(name, usage, what it does)` for every command, in the order `:help` lists them.
 pub const ENTRIES: &[(&str, &str, &str)] = &[
     (":load", ":load PROGRAM", "Load a .syn program (replacing the session's program)."),
-    (":scene", ":scene DIR", "Use the scene in DIR (a directory with scene.toml) for pixels, demonstrations and :show."),
+    (":scene", ":scene DIR", "Use the scene in DIR (a directory with scene.toml) for pixels, demonstrations and :show. Ctrl-C while it loads keeps the previous scene."),
     (":demos", ":demos [FILE | save FILE]", "Load demonstrations from FILE, list them (no argument), or save them as a demonstrations file."),
     (":demo", ":demo X Y LABEL [\"sentence\"]", "Add a demonstration: pixel (X, Y) of the current scene should be LABEL."),
     (":type", ":type EXPR", "Show the type of an expression (bool, meters, degrees, …)."),
@@ -11,7 +11,7 @@ pub const ENTRIES: &[(&str, &str, &str)] = &[
     ("define", "concept … | preference … | domain … | learned …", "Typing a definition adds it, or replaces the one with the same name; the program is checked again."),
     (":says", ":says \"SENTENCE\"", "Merge an explanation (\"safe since it is on a sidewalk\") into the sketch: new conditions and holes to learn."),
     (":pref", ":pref [NAME]", "Choose which preference `at`, learn, explain and :show use (without NAME: show the choice)."),
-    (":learn", "learn", "Learn the holes from the demonstrations (MaxSMT). Ctrl-C cancels and keeps the previous program."),
+    (":learn", "learn", "Learn the holes from the demonstrations (MaxSMT). Ctrl-C stops the solver and keeps the previous program."),
     (":ask", ":ask", "Propose the pixel of the current scene whose label the demonstrations leave most uncertain, marked on the preview; answer with its label (or `skip`), and the program is learned again and the change reported."),
     (":explain", "explain X Y | explain demos", "Say why pixel (X, Y) gets its label, or how the program does on each demonstration."),
     (":show", ":show", "Label the current scene: write the overlay PNG, print its path and a small coloured preview."),
@@ -38,6 +38,7 @@ pub fn help(topic: Option<&str>) -> Result<String, String> {
                 }
             }
             out.push_str("Input continues on the next line while a bracket or a rule is open; two empty lines end it.\n");
+            out.push_str("Ctrl-C stops a command that takes long and leaves the session as it was; at the prompt it clears the line.\n");
             Ok(out)
         }
         Some(topic) => {

@@ -6,7 +6,8 @@
 //! [`command`] reads an entry, [`complete`] completes words, [`input`] decides when an entry is complete, [`probe`]
 //! types and evaluates typed expressions, [`pixel`] evaluates one pixel, [`program_text`]
 //! splices definitions into the program text, [`says`] merges a sentence into the sketch,
-//! [`learn_job`] learns on a worker thread.
+//! [`job`] runs long commands on a worker thread so that Ctrl-C stops them at once and
+//! leaves the session as it was.
 
 mod ask;
 pub mod command;
@@ -15,7 +16,7 @@ pub mod demo_file;
 pub mod help;
 pub mod highlight;
 pub mod input;
-pub mod learn_job;
+pub mod job;
 pub mod output;
 pub mod pixel;
 pub mod probe;

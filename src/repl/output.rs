@@ -58,6 +58,8 @@ pub enum Output {
         /// A pixel to point at (`:ask`), drawn white in the preview.
         mark: Option<(u32, u32)>,
     },
+    /// A command Ctrl-C stopped: what it did not do and what the session still holds.
+    Interrupted(String),
     Quit,
 }
 
@@ -87,6 +89,7 @@ impl Output {
                 }
                 out
             }
+            Output::Interrupted(m) => with_newline(format!("interrupted: {}", escape(m))),
             Output::Quit => String::new(),
         }
     }

@@ -10,10 +10,11 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::cancel::Cancel;
 use crate::check::program::TExprKind;
 use crate::check::types::Type;
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::hole_values;
+use crate::eval::{hole_values, Cancellable};
 use crate::ir::{lower, Node};
 use crate::load::{compile, Compiled, FsResolver, ModuleText, Resolver};
 use crate::repl::output::Reported;
@@ -148,13 +149,15 @@ pub fn type_of(session: &SessionModule, expr: &str) -> Result<Type, Reported> {
     check(session, expr, None).map(|p| p.ty)
 }
 
-/// `expr`'s value at pixel `(x, y)`, formatted with its unit (`3.2 m`, `true`, `tiles`).
+/// `expr`'s value at pixel `(x, y)`, formatted with its unit (`3.2 m`, `true`, `tiles`);
+/// an `E0805 interrupted` error once `cancel` is requested before the fields it reads are.
 pub fn value_at(
     session: &SessionModule,
     expr: &str,
     scene: &Scene,
     x: u32,
     y: u32,
+    cancel: &Cancel,
 ) -> Result<String, Reported> {
     let probe = check(session, expr, None)?;
     if let Some(class) = probe.class {
@@ -192,7 +195,8 @@ pub fn value_at(
                 "cannot evaluate this expression",
             ))
         })?;
-    let values = node_values(&lowered, scene, &holes, x, y).map_err(fail)?;
+    let fields = Cancellable::new(scene, cancel.clone());
+    let values = node_values(&lowered, &fields, &holes, x, y).map_err(fail)?;
     let v = values.get(node).copied().unwrap_or(f32::NAN);
     Ok(format!(
         "{} : {}",

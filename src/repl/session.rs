@@ -3,6 +3,11 @@
 //! them. It knows nothing of terminals: [`Session::execute`] takes the text of one entry
 //! and returns [`Output`]s; a cancellation flag is the only thing it reads from outside.
 //!
+//! Every command that reads the program, a scene, demonstrations or the solver runs its
+//! work as a [`job`]: when the flag is set (Ctrl-C) it answers at once with an
+//! [`Output::Interrupted`] saying what was not done, and the session is as it was before
+//! the command, because state changes only from a finished job's result.
+//!
 //! Invariants: `compiled` is always the compilation of `text`; a definition that would
 //! break a program that checked is refused (the program stays as it was); `dirty` is set
 //! by every change of `text` since the last load or save.
@@ -12,19 +17,20 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
+use crate::cancel::Cancel;
 use crate::check::types::Type;
 use crate::demos::{self, Demo, DemoKind};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::eval::{evaluate, hole_values};
+use crate::eval::{evaluate_cancellable, hole_values, Cancellable};
 use crate::explain;
 use crate::fsutil::{read_text, write_atomic, ReadText};
 use crate::ir::lower;
-use crate::learn::{pick_preference, LearnOptions, LearnResult};
+use crate::learn::{learn, pick_preference, LearnOptions, LearnResult};
 use crate::load::Compiled;
 use crate::render::{overlay, png_bytes};
 use crate::repl::command::{self, Command};
 use crate::repl::help;
-use crate::repl::learn_job::{learn_cancellable, LearnEnd};
+use crate::repl::job;
 use crate::repl::output::{Output, Reported};
 use crate::repl::pixel::{label_at, node_values};
 use crate::repl::probe::{self, SessionModule};
@@ -126,7 +132,7 @@ impl Session {
     }
 
     /// Runs one entry of input. Never panics on any input; `cancel` (set from another
-    /// thread or a signal handler) stops a running `learn`.
+    /// thread or a signal handler) stops a long command and leaves the session unchanged.
     pub fn execute(&mut self, input: &str, cancel: &AtomicBool) -> Vec<Output> {
         let mut before = Vec::new();
         if self.asked.is_some() {
@@ -158,9 +164,9 @@ impl Session {
                 Ok(t) => Output::Text(t),
                 Err(m) => Output::Error(m),
             }]),
-            Command::Load(path) => self.load(Path::new(&path)),
-            Command::Scene(dir) => self.set_scene(Path::new(&dir)),
-            Command::DemosLoad(file) => self.load_demos(Path::new(&file)),
+            Command::Load(path) => self.load(Path::new(&path), cancel),
+            Command::Scene(dir) => self.set_scene(Path::new(&dir), cancel),
+            Command::DemosLoad(file) => self.load_demos(Path::new(&file), cancel),
             Command::DemosSave(file) => self.save_demos(Path::new(&file)),
             Command::DemosList => Ok(vec![Output::Text(self.list_demos())]),
             Command::Demo {
@@ -169,16 +175,16 @@ impl Session {
                 label,
                 sentence,
             } => self.add_demo(x, y, &label, sentence),
-            Command::Type(expr) | Command::Expr(expr) => self.type_of(&expr),
-            Command::At { expr, x, y } => self.at(expr.as_deref(), x, y),
-            Command::Define(text) => self.define(&text),
-            Command::Says(sentence) => self.says(&sentence),
+            Command::Type(expr) | Command::Expr(expr) => self.type_of(&expr, cancel),
+            Command::At { expr, x, y } => self.at(expr.as_deref(), x, y, cancel),
+            Command::Define(text) => self.define(&text, cancel),
+            Command::Says(sentence) => self.says(&sentence, cancel),
             Command::Preference(name) => self.choose_preference(name),
             Command::Learn => self.learn(cancel),
             Command::Ask => self.ask(cancel),
-            Command::ExplainPixel { x, y } => self.explain_pixel(x, y),
-            Command::ExplainDemos => self.explain_demos(),
-            Command::Show => self.show(),
+            Command::ExplainPixel { x, y } => self.explain_pixel(x, y, cancel),
+            Command::ExplainDemos => self.explain_demos(cancel),
+            Command::Show => self.show(cancel),
             Command::Save(file) => self.save(file.as_deref().map(Path::new)),
             Command::Program => Ok(vec![Output::Text(if self.text.is_empty() {
                 "(the program is empty)".into()
@@ -193,18 +199,17 @@ impl Session {
     // ------------------------------------------------------------------ program
 
     fn module(&self) -> SessionModule {
+        self.module_of(self.path.as_deref(), self.text.clone())
+    }
+
+    /// `text` as the session's program, read from `path`.
+    fn module_of(&self, path: Option<&Path>, text: String) -> SessionModule {
         SessionModule {
-            name: self
-                .path
-                .as_ref()
+            name: path
                 .map(|p| p.display().to_string())
                 .unwrap_or_else(|| "<session>".into()),
-            text: self.text.clone(),
-            dir: self
-                .path
-                .as_ref()
-                .and_then(|p| p.parent())
-                .map(Path::to_path_buf),
+            text,
+            dir: path.and_then(|p| p.parent()).map(Path::to_path_buf),
             library_dirs: self.library_dirs(),
         }
     }
@@ -224,21 +229,44 @@ impl Session {
         dirs
     }
 
-    /// Replaces the program text and re-checks it; the scene is re-validated when the
-    /// domain changed.
-    fn set_text(&mut self, text: String) -> Vec<Output> {
-        self.text = text;
+    /// Compiles `text` (read from `path`) as the new program, as a job; when its domain
+    /// differs, the scene is loaded again for it. Nothing changes until [`Session::commit`];
+    /// `None` when interrupted.
+    fn revise(&self, text: String, path: Option<PathBuf>, cancel: &AtomicBool) -> Option<Revision> {
+        let module = self.module_of(path.as_deref(), text);
         let old_domain = self.compiled.checked.program.domain.clone();
-        self.compiled = self.module().compile();
+        let scene_dir = self.scene_dir.clone();
+        job::run(cancel, move |stop| {
+            let compiled = module.compile();
+            let new_domain = (compiled.checked.program.domain != old_domain).then(|| {
+                let scenes = SceneDirs::new(&compiled.checked.program);
+                let scene = scene_dir.map(|dir| scenes.load_cancellable(&dir, stop));
+                NewDomain { scenes, scene }
+            });
+            Revision {
+                text: module.text,
+                path,
+                compiled,
+                new_domain,
+            }
+        })
+    }
+
+    /// Makes a revised program the session's.
+    fn commit(&mut self, revision: Revision) -> Vec<Output> {
+        self.text = revision.text;
+        self.path = revision.path;
+        self.compiled = revision.compiled;
         let mut out = Vec::new();
-        if self.compiled.checked.program.domain != old_domain {
-            self.scenes = SceneDirs::new(&self.compiled.checked.program);
-            if let Some(dir) = self.scene_dir.clone() {
-                self.scene = None;
-                match self.scenes.load(&dir) {
-                    Ok(s) => self.scene = Some(s),
-                    Err(d) => out.push(Output::Diagnostics(d.into())),
+        if let Some(NewDomain { scenes, scene }) = revision.new_domain {
+            self.scenes = scenes;
+            match scene {
+                Some(Ok(s)) => self.scene = Some(s),
+                Some(Err(d)) => {
+                    self.scene = None;
+                    out.push(Output::Diagnostics(d.into()));
                 }
+                None => {}
             }
         }
         out
@@ -248,7 +276,7 @@ impl Session {
         Reported::new(self.compiled.sources.clone(), diagnostics)
     }
 
-    fn load(&mut self, path: &Path) -> Result<Vec<Output>, Reported> {
+    fn load(&mut self, path: &Path, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let text = match read_text(path) {
             Ok(ReadText::Text(t)) => t,
             Ok(ReadText::NotUtf8 { valid_up_to }) => {
@@ -270,9 +298,14 @@ impl Session {
                 .into())
             }
         };
-        self.path = Some(path.to_path_buf());
+        let Some(revision) = self.revise(text, Some(path.to_path_buf()), cancel) else {
+            return Ok(interrupted(format!(
+                "{} was not loaded; the program is unchanged",
+                path.display()
+            )));
+        };
         self.preference = None;
-        let mut out = self.set_text(text);
+        let mut out = self.commit(revision);
         self.dirty = false;
         let program = &self.compiled.checked.program;
         let concepts = program
@@ -308,7 +341,7 @@ impl Session {
         Ok(out)
     }
 
-    fn define(&mut self, input: &str) -> Result<Vec<Output>, Reported> {
+    fn define(&mut self, input: &str, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let mut sources = SourceMap::new();
         let file = sources.add("<input>", input.to_string());
         let parsed = parse_file(file, input);
@@ -346,12 +379,12 @@ impl Session {
             ));
         }
         let had_errors = self.compiled.has_errors();
-        let previous = std::mem::replace(&mut self.text, text.clone());
-        let candidate = self.module().compile();
-        self.text = previous;
-        if candidate.has_errors() && !had_errors {
-            let diagnostics = candidate.diagnostics.clone();
-            return Err(Reported::new(candidate.sources, diagnostics));
+        let Some(candidate) = self.revise(text, self.path.clone(), cancel) else {
+            return Ok(interrupted("nothing was defined; the program is unchanged"));
+        };
+        if candidate.compiled.has_errors() && !had_errors {
+            let diagnostics = candidate.compiled.diagnostics.clone();
+            return Err(Reported::new(candidate.compiled.sources, diagnostics));
         }
         let before: Vec<(codes::Code, String)> = self
             .compiled
@@ -359,7 +392,7 @@ impl Session {
             .iter()
             .map(|d| (d.code, d.message.clone()))
             .collect();
-        let mut out = self.set_text(text);
+        let mut out = self.commit(candidate);
         self.dirty = true;
         // Only what the definition changed: warnings the program already had were shown
         // when it was loaded.
@@ -377,17 +410,32 @@ impl Session {
         Ok(out)
     }
 
-    fn says(&mut self, sentence: &str) -> Result<Vec<Output>, Reported> {
+    fn says(&mut self, sentence: &str, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         self.checked_program()?;
         let library = library_dir(&self.options.library_dirs);
-        let said = says::says(
-            &self.compiled,
-            &self.module(),
-            self.preference.as_deref(),
-            sentence,
-            &library,
-        )
-        .map_err(|d| self.reported(vec![d]))?;
+        let module = self.module();
+        let preference = self.preference.clone();
+        let sentence = sentence.to_string();
+        // The parser may ask a language model over the network: a job like any long step.
+        // It compiles the program again, the same as `self.compiled`, which it cannot share.
+        let said = job::run(cancel, move |_| {
+            let compiled = module.compile();
+            says::says(
+                &compiled,
+                &module,
+                preference.as_deref(),
+                &sentence,
+                &library,
+            )
+        });
+        let unchanged = "the sentence was not merged; the program is unchanged";
+        let Some(said) = said else {
+            return Ok(interrupted(unchanged));
+        };
+        let said = said.map_err(|d| self.reported(vec![d]))?;
+        let Some(revision) = self.revise(said.text, self.path.clone(), cancel) else {
+            return Ok(interrupted(unchanged));
+        };
         let mut out = vec![Output::Text(said.change)];
         if !said.unknown.is_empty() {
             out.push(Output::Text(format!(
@@ -395,7 +443,7 @@ impl Session {
                 said.unknown.join(", ")
             )));
         }
-        out.extend(self.set_text(said.text));
+        out.extend(self.commit(revision));
         self.dirty = true;
         Ok(out)
     }
@@ -483,7 +531,7 @@ impl Session {
 
     // ------------------------------------------------------------------ scene and pixels
 
-    fn set_scene(&mut self, dir: &Path) -> Result<Vec<Output>, Reported> {
+    fn set_scene(&mut self, dir: &Path, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         if !dir.is_dir() {
             return Err(Diagnostic::error(
                 codes::SCENE_IO,
@@ -491,9 +539,18 @@ impl Session {
             )
             .into());
         }
+        let scenes = self.scenes.clone();
+        let path = dir.to_path_buf();
+        let Some(loaded) = job::run(cancel, move |stop| scenes.load_cancellable(&path, stop))
+        else {
+            return Ok(interrupted(format!(
+                "the scene was not loaded; {}",
+                self.current_scene()
+            )));
+        };
         self.scene_dir = Some(dir.to_path_buf());
         self.scene = None;
-        let scene = self.scenes.load(dir).map_err(|d| {
+        let scene = loaded.map_err(|d| {
             Reported::bare(d.with_note(
                 "the scene is kept as the current one and loaded again when the domain changes",
             ))
@@ -505,6 +562,18 @@ impl Session {
             scene.width(),
             scene.height()
         ))])
+    }
+
+    /// Which scene is current, for a message that says what remains.
+    fn current_scene(&self) -> String {
+        match (&self.scene_dir, &self.scene) {
+            (Some(dir), Some(_)) => format!("{} is still the current scene", dir.display()),
+            (Some(dir), None) => format!(
+                "{} (which did not load) is still the current scene",
+                dir.display()
+            ),
+            _ => "there is still no scene".into(),
+        }
     }
 
     pub(super) fn scene(&self) -> Result<(PathBuf, Arc<Scene>), Reported> {
@@ -537,15 +606,28 @@ impl Session {
         self.compiled.checked.program.holes.by_name(&name[1..])
     }
 
-    fn type_of(&self, expr: &str) -> Result<Vec<Output>, Reported> {
+    fn type_of(&self, expr: &str, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         if let Some(hole) = self.program_hole(expr) {
             return Ok(vec![Output::Text(format!("{} : {}", expr.trim(), hole.ty))]);
         }
-        let ty: Type = probe::type_of(&self.module(), expr)?;
+        let module = self.module();
+        let typed = expr.to_string();
+        // Checking the expression compiles the whole program it imports.
+        let Some(ty) = job::run(cancel, move |_| probe::type_of(&module, &typed)) else {
+            return Ok(interrupted("the expression was not checked"));
+        };
+        let ty: Type = ty?;
         Ok(vec![Output::Text(format!("{expr} : {ty}"))])
     }
 
-    fn at(&self, expr: Option<&str>, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
+    fn at(
+        &self,
+        expr: Option<&str>,
+        x: u32,
+        y: u32,
+        cancel: &AtomicBool,
+    ) -> Result<Vec<Output>, Reported> {
+        let not_computed = "the value was not computed";
         let (_, scene) = self.scene()?;
         if let Some(hole) = expr.and_then(|e| self.program_hole(e)) {
             return Ok(vec![Output::Text(match &hole.learned {
@@ -558,15 +640,29 @@ impl Session {
             })]);
         }
         if let Some(expr) = expr {
-            let value = probe::value_at(&self.module(), expr, &scene, x, y)?;
-            return Ok(vec![Output::Text(value)]);
+            let module = self.module();
+            let typed = expr.to_string();
+            let Some(value) = job::run(cancel, move |stop| {
+                probe::value_at(&module, &typed, &scene, x, y, stop)
+            }) else {
+                return Ok(interrupted(not_computed));
+            };
+            return Ok(vec![Output::Text(value?)]);
         }
         let pref = self.pref()?;
         let program = &self.compiled.checked.program;
         let fail = |d: Diagnostic| self.reported(vec![d]);
         let lowered = lower(program, pref).map_err(fail)?;
         let holes = hole_values(&program.holes, &lowered, &[]).map_err(fail)?;
-        let values = node_values(&lowered, scene.as_ref(), &holes, x, y).map_err(fail)?;
+        // The fields are computed for the whole scene, which is what takes long.
+        let ir = lowered.clone();
+        let Some(values) = job::run(cancel, move |stop| {
+            let fields = Cancellable::new(scene, stop.clone());
+            node_values(&ir, &fields, &holes, x, y)
+        }) else {
+            return Ok(interrupted(not_computed));
+        };
+        let values = values.map_err(fail)?;
         let text = match label_at(&lowered, &values) {
             Some((rule, label)) => format!(
                 "{} (rule {} of `{}`)",
@@ -579,15 +675,23 @@ impl Session {
         Ok(vec![Output::Text(text)])
     }
 
-    fn show(&mut self) -> Result<Vec<Output>, Reported> {
+    fn show(&mut self, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let (dir, scene) = self.scene()?;
         let pref = self.pref()?;
         let program = &self.compiled.checked.program;
         let fail = |d: Diagnostic| self.reported(vec![d]);
         let lowered = lower(program, pref).map_err(fail)?;
         let holes = hole_values(&program.holes, &lowered, &[]).map_err(fail)?;
-        let map = evaluate(&lowered, scene.as_ref(), &holes).map_err(fail)?;
-        let path = self.write_preview("overlay", &overlay(scene.image(), &map, 0.45))?;
+        let ir = lowered.clone();
+        let Some(shown) = job::run(cancel, move |stop| {
+            let map = evaluate_cancellable(&ir, scene.as_ref(), &holes, stop)?;
+            let png = preview_png(&overlay(scene.image(), &map, 0.45), stop)?;
+            Ok::<_, Diagnostic>((map, png))
+        }) else {
+            return Ok(interrupted("no overlay was made"));
+        };
+        let (map, png) = shown.map_err(fail)?;
+        let path = self.write_preview("overlay", &png)?;
         let shares: Vec<String> = map
             .shares()
             .iter()
@@ -606,12 +710,9 @@ impl Session {
         }])
     }
 
-    /// Writes a preview image as `NAME-N.png` in the output directory (N counts previews).
-    pub(super) fn write_preview(
-        &mut self,
-        name: &str,
-        image: &image::RgbImage,
-    ) -> Result<PathBuf, Reported> {
+    /// Writes a preview image ([`preview_png`]) as `NAME-N.png` in the output directory
+    /// (N counts previews).
+    pub(super) fn write_preview(&mut self, name: &str, png: &[u8]) -> Result<PathBuf, Reported> {
         let io = |what: String| Reported::bare(Diagnostic::error(codes::SCENE_IO, what));
         std::fs::create_dir_all(&self.options.out_dir).map_err(|e| {
             io(format!(
@@ -624,9 +725,8 @@ impl Session {
             .options
             .out_dir
             .join(format!("{name}-{}.png", self.shows));
-        let bytes = png_bytes(image).map_err(|e| io(format!("cannot encode {name}: {e}")))?;
         // Previews are the session's own files: no other names to keep in step with.
-        let _ = write_atomic(&path, &bytes)
+        let _ = write_atomic(&path, png)
             .map_err(|e| io(format!("cannot write {}: {e}", path.display())))?;
         Ok(path)
     }
@@ -640,10 +740,19 @@ impl Session {
             .clone())
     }
 
-    fn load_demos(&mut self, file: &Path) -> Result<Vec<Output>, Reported> {
+    fn load_demos(&mut self, file: &Path, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let labels = self.labels()?;
-        let loaded = demos::load_for(file, &labels, Some(&self.compiled.checked.program.domain))
-            .map_err(Reported::bare)?;
+        let domain = self.compiled.checked.program.domain.clone();
+        let path = file.to_path_buf();
+        let Some(loaded) = job::run(cancel, move |_| {
+            demos::load_for(&path, &labels, Some(&domain))
+        }) else {
+            return Ok(interrupted(format!(
+                "no demonstrations were added ({} as before)",
+                self.demos.len()
+            )));
+        };
+        let loaded = loaded.map_err(Reported::bare)?;
         let n = loaded.len();
         self.demos.extend(loaded);
         Ok(vec![Output::Text(format!(
@@ -746,18 +855,19 @@ impl Session {
 
     fn learn(&mut self, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let Some(result) = self.run_learning(cancel)? else {
-            return Ok(vec![Output::Text(
-                "learning cancelled; the program is unchanged".into(),
-            )]);
+            return Ok(interrupted(
+                "nothing was learned; the program keeps its previous values",
+            ));
         };
         let mut out = vec![Output::Text(learn_summary(&result))];
         out.extend(self.learn_warnings(&result));
-        out.extend(self.adopt(&result)?);
+        out.extend(self.adopt(&result, cancel)?);
         Ok(out)
     }
 
-    /// Learns the preference from the session's demonstrations (in a worker, so Ctrl-C
-    /// cancels: then `None`). The program is not changed; see [`Session::adopt`].
+    /// Learns the preference from the session's demonstrations (a job: `None` when
+    /// interrupted, and the solver stops too). The program is not changed; see
+    /// [`Session::adopt`].
     pub(super) fn run_learning(
         &self,
         cancel: &AtomicBool,
@@ -771,24 +881,24 @@ impl Session {
             .with_hint("add some with `:demo X Y LABEL` or `:demos FILE`")
             .into());
         }
-        let options = LearnOptions {
-            limits: Limits {
-                time: self.options.time_limit,
-                ..Limits::default()
-            },
-            ..LearnOptions::default()
+        let limits = Limits {
+            time: self.options.time_limit,
+            ..Limits::default()
         };
-        let end = learn_cancellable(
-            self.compiled.checked.program.clone(),
-            pref,
-            self.demos.clone(),
-            self.scenes.clone(),
-            options,
-            cancel,
-        );
-        match end {
-            LearnEnd::Cancelled => Ok(None),
-            LearnEnd::Done(r) => (*r).map(Some).map_err(|d| self.reported(vec![d])),
+        let program = self.compiled.checked.program.clone();
+        let demos = self.demos.clone();
+        let scenes = self.scenes.clone();
+        let learned = job::run(cancel, move |stop| {
+            let options = LearnOptions {
+                limits,
+                cancel: stop.clone(),
+                ..LearnOptions::default()
+            };
+            learn(&program, pref, &demos, &scenes, &options)
+        });
+        match learned {
+            None => Ok(None),
+            Some(r) => r.map(Some).map_err(|d| self.reported(vec![d])),
         }
     }
 
@@ -800,7 +910,11 @@ impl Session {
     }
 
     /// Writes learned values into the session's program.
-    pub(super) fn adopt(&mut self, result: &LearnResult) -> Result<Vec<Output>, Reported> {
+    pub(super) fn adopt(
+        &mut self,
+        result: &LearnResult,
+        cancel: &AtomicBool,
+    ) -> Result<Vec<Output>, Reported> {
         let values = result.new_values();
         let summary = format!(
             "Learned in the REPL from {} demonstrations ({} satisfied).",
@@ -812,7 +926,12 @@ impl Session {
         // The session's text is assembled from what was typed, not laid out by a person:
         // it is kept in the formatter's layout (a file's own layout is kept by `learn`).
         let text = crate::format::format(&parse_file(0, &text), &text).unwrap_or(text);
-        let out = self.set_text(text);
+        let Some(revision) = self.revise(text, self.path.clone(), cancel) else {
+            return Ok(interrupted(
+                "the learned values were not written into the program, which keeps its previous values",
+            ));
+        };
+        let out = self.commit(revision);
         self.dirty = true;
         Ok(out)
     }
@@ -831,23 +950,24 @@ impl Session {
             .collect()
     }
 
-    fn explain_pixel(&self, x: u32, y: u32) -> Result<Vec<Output>, Reported> {
+    fn explain_pixel(&self, x: u32, y: u32, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let (_, scene) = self.scene()?;
         let pref = self.pref()?;
-        let explanation = explain::explain_pixel(
-            &self.compiled.checked.program,
-            &self.compiled.sources,
-            pref,
-            scene.as_ref(),
-            &self.learned_values(),
-            x,
-            y,
-        )
-        .map_err(|d| self.reported(vec![d]))?;
-        Ok(vec![Output::Text(explanation.prose())])
+        let program = self.compiled.checked.program.clone();
+        let sources = self.compiled.sources.clone();
+        let values = self.learned_values();
+        let Some(explained) = job::run(cancel, move |stop| {
+            let fields = Cancellable::new(scene, stop.clone());
+            explain::explain_pixel(&program, &sources, pref, &fields, &values, x, y)
+                .map(|e| e.prose())
+        }) else {
+            return Ok(interrupted("no explanation was made"));
+        };
+        let prose = explained.map_err(|d| self.reported(vec![d]))?;
+        Ok(vec![Output::Text(prose)])
     }
 
-    fn explain_demos(&self) -> Result<Vec<Output>, Reported> {
+    fn explain_demos(&self, cancel: &AtomicBool) -> Result<Vec<Output>, Reported> {
         let pref = self.pref()?;
         if self.demos.is_empty() {
             return Err(Diagnostic::error(
@@ -857,20 +977,25 @@ impl Session {
             .with_hint("add some with `:demo X Y LABEL` or `:demos FILE`")
             .into());
         }
-        let explanation = explain::explain_demos(
-            &self.compiled.checked.program,
-            &self.compiled.sources,
-            pref,
-            &self.demos,
-            &self.scenes,
-            &self.learned_values(),
-            &Limits {
-                time: self.options.time_limit,
-                ..Limits::default()
-            },
-        )
-        .map_err(|d| self.reported(vec![d]))?;
-        Ok(vec![Output::Text(explanation.prose())])
+        let program = self.compiled.checked.program.clone();
+        let sources = self.compiled.sources.clone();
+        let demos = self.demos.clone();
+        let scenes = self.scenes.clone();
+        let values = self.learned_values();
+        let limits = Limits {
+            time: self.options.time_limit,
+            ..Limits::default()
+        };
+        let Some(explained) = job::run(cancel, move |stop| {
+            explain::explain_demos_cancellable(
+                &program, &sources, pref, &demos, &scenes, &values, &limits, stop,
+            )
+            .map(|e| e.prose())
+        }) else {
+            return Ok(interrupted("no explanation was made"));
+        };
+        let prose = explained.map_err(|d| self.reported(vec![d]))?;
+        Ok(vec![Output::Text(prose)])
     }
 
     // ------------------------------------------------------------------ completion
@@ -921,6 +1046,34 @@ impl Session {
         words.dedup();
         words
     }
+}
+
+/// A change of the program computed by [`Session::revise`], not yet made.
+struct Revision {
+    text: String,
+    path: Option<PathBuf>,
+    compiled: Compiled,
+    /// Set when the domain changed.
+    new_domain: Option<NewDomain>,
+}
+
+/// The scene set for a new domain and, if the session has a scene, that scene loaded again
+/// in it.
+struct NewDomain {
+    scenes: SceneDirs,
+    scene: Option<Result<Arc<Scene>, Diagnostic>>,
+}
+
+/// What a command Ctrl-C stopped answers: `what` was not done and what remains.
+pub(super) fn interrupted(what: impl Into<String>) -> Vec<Output> {
+    vec![Output::Interrupted(what.into())]
+}
+
+/// A preview image as PNG bytes (encoding a large one takes a while: not once stopped).
+pub(super) fn preview_png(image: &image::RgbImage, stop: &Cancel) -> Result<Vec<u8>, Diagnostic> {
+    stop.check()?;
+    png_bytes(image)
+        .map_err(|e| Diagnostic::error(codes::SCENE_IO, format!("cannot encode the preview: {e}")))
 }
 
 fn learn_summary(r: &LearnResult) -> String {

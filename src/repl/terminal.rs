@@ -3,8 +3,9 @@
 //! It adds only what needs a terminal: persistent history, multi-line input (rustyline's
 //! `Validator` asks [`super::input::is_complete`]), completion of commands, names, classes and
 //! holes, highlighting, and Ctrl-C. In the editor Ctrl-C abandons the entry being typed;
-//! while a command runs it sets the flag the session polls, so a long `learn` stops and
-//! keeps the previous program. Ctrl-D is `:quit`.
+//! while a command runs (also the ones the command line starts with) it sets the flag the
+//! session polls, so a long command stops and leaves the session as it was. Ctrl-D is
+//! `:quit`.
 
 use std::borrow::Cow;
 use std::io::{IsTerminal, Write};
@@ -160,6 +161,8 @@ fn run_line(session: &mut Session, line: &str, color: bool) -> bool {
 pub fn run(start: StartOptions) -> i32 {
     let color = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     let mut session = Session::new(start.session.clone());
+    // Before the first command: Ctrl-C during `--scene BIG` interrupts the load, not the REPL.
+    install_sigint_handler();
     for (command, arg) in [
         (":load", &start.program),
         (":scene", &start.scene),
@@ -195,7 +198,6 @@ pub fn run(start: StartOptions) -> i32 {
     if let Some(path) = &history {
         let _ = editor.load_history(path);
     }
-    install_sigint_handler();
     println!("synapse repl — `:help` lists the commands, `:quit` leaves");
     // Bytes that are not UTF-8 make the editor drop the line with an error; only a
     // terminal that keeps failing ends the session.

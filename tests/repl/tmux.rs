@@ -198,6 +198,15 @@ impl Tmux {
         }
     }
 
+    /// The process id of the program the pane runs (the shell's child), on Linux.
+    pub fn program_pid(&self) -> Option<u32> {
+        let out = self.tmux(&["display-message", "-p", "-t", "repl", "#{pane_pid}"]);
+        let shell = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        let children =
+            std::fs::read_to_string(format!("/proc/{shell}/task/{shell}/children")).ok()?;
+        children.split_whitespace().next()?.parse().ok()
+    }
+
     /// Whether `text` appears (anywhere after the last match) within `timeout`.
     pub fn shows(&mut self, text: &str, timeout: Duration) -> bool {
         let started = Instant::now();
@@ -224,12 +233,24 @@ impl Drop for Tmux {
     }
 }
 
+/// The CPU time (user and system, in seconds) process `pid` has used so far, on Linux.
+pub fn cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name (which may hold spaces), from the third on.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    // SAFETY: sysconf has no preconditions.
+    let per_second = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    (per_second > 0).then(|| ticks as f64 / per_second as f64)
+}
+
 /// A shell command line that runs the REPL in `root` with a private history and output
-/// directory, then prints its exit status and stays open so the status can be read.
-pub fn repl_command(root: &Path, state: &Path, extra_env: &str) -> String {
+/// directory (and `args` after its own), then prints its exit status and stays open so the
+/// status can be read.
+pub fn repl_command(root: &Path, state: &Path, extra_env: &str, args: &str) -> String {
     let bin = env!("CARGO_BIN_EXE_synapse");
     format!(
-        "cd '{}' && env -u NO_COLOR TERM=xterm-256color XDG_STATE_HOME='{}' {extra_env} '{bin}' repl --out-dir '{}'; echo \"EXIT=$?\"; sleep 600",
+        "cd '{}' && env -u NO_COLOR TERM=xterm-256color XDG_STATE_HOME='{}' {extra_env} '{bin}' repl --out-dir '{}' {args}; echo \"EXIT=$?\"; sleep 600",
         root.display(),
         state.display(),
         state.join("out").display()
