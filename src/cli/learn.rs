@@ -98,6 +98,7 @@ pub fn run(args: LearnArgs) -> i32 {
         },
         recency_half_life: args.recency_half_life,
         deadline: started.checked_add(Duration::from_secs_f64(args.time_limit)),
+        ..LearnOptions::default()
     };
     let scenes = super::scenes::SceneDirs::new(program);
     let result = match learn(program, pref, &demos, &scenes, &options) {

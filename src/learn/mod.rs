@@ -30,6 +30,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::cancel::Cancel;
 use crate::check::program::Program;
 use crate::check::types::Type;
 use crate::demos::{Demo, DemoKind, FeatureVector};
@@ -79,6 +80,9 @@ pub struct LearnOptions {
     /// the search and placing the values. `None`: `limits.time` from the start of
     /// [`learn`]. A command sets it from its own start, so that reading and compiling count.
     pub deadline: Option<Instant>,
+    /// Stops the search as its time limit would (the REPL's Ctrl-C; never on the command
+    /// line). The caller that asked drops the result.
+    pub cancel: Cancel,
 }
 
 impl Default for LearnOptions {
@@ -88,6 +92,7 @@ impl Default for LearnOptions {
             limits: Limits::default(),
             recency_half_life: None,
             deadline: None,
+            cancel: Cancel::never(),
         }
     }
 }
@@ -408,6 +413,7 @@ pub fn build_residuals(
     let deadline = options.deadline;
     let time_up = || deadline.is_some_and(|d| Instant::now() >= d);
     for (i, demo) in demos.iter().enumerate() {
+        options.cancel.check()?;
         if time_up() {
             return Err(out_of_time_building(options, i, n, labelled_pixels));
         }
@@ -473,8 +479,11 @@ pub fn build_residuals(
                             ),
                         ));
                     }
-                    if labelled_pixels.is_multiple_of(PIXELS_PER_CLOCK_CHECK) && time_up() {
-                        return Err(out_of_time_building(options, i, n, labelled_pixels));
+                    if labelled_pixels.is_multiple_of(PIXELS_PER_CLOCK_CHECK) {
+                        options.cancel.check()?;
+                        if time_up() {
+                            return Err(out_of_time_building(options, i, n, labelled_pixels));
+                        }
                     }
                     let pixel = *y as usize * fields.width + *x as usize;
                     let label = label_index[label.as_str()];
@@ -716,10 +725,14 @@ pub fn learn(
             .max(std::time::Duration::from_millis(1)),
         ..options.limits
     };
-    let mut solution =
-        solve::solve_guided(&residuals.problem, options.backend, &limits, &mut guide).map_err(
-            |e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")),
-        )?;
+    let mut solution = solve::solve_cancellable(
+        &residuals.problem,
+        options.backend,
+        &limits,
+        &mut guide,
+        &options.cancel,
+    )
+    .map_err(|e| Diagnostic::error(codes::SOLVER_FAILED, format!("the solver failed: {e}")))?;
     if let Some(d) = guide_error {
         return Err(d);
     }
