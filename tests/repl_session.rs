@@ -65,17 +65,18 @@ fn types_of_expressions() {
 fn expressions_and_the_preference_at_pixels() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = loaded(dir.path(), "examples/dropoff.syn");
-    // (500, 450) is on the sidewalk, clear of everything: a good drop-off; (400, 300) is not.
-    assert_eq!(run(&mut s, "terrain at 500 450"), "sidewalk : terrain\n");
-    assert_eq!(run(&mut s, "is_on(sidewalk) at 500 450"), "true : bool\n");
-    assert_eq!(run(&mut s, "is_on(tiles) at 500 450"), "false : bool\n");
-    assert_eq!(run(&mut s, "at 500 450"), "good (rule 2 of `is_dropoff`)\n");
+    // (660, 342) is on the sidewalk beside the pole, out of the way: a good drop-off;
+    // (400, 300), in the middle of the sidewalk, is not.
+    assert_eq!(run(&mut s, "terrain at 660 342"), "sidewalk : terrain\n");
+    assert_eq!(run(&mut s, "is_on(sidewalk) at 660 342"), "true : bool\n");
+    assert_eq!(run(&mut s, "is_on(tiles) at 660 342"), "false : bool\n");
+    assert_eq!(run(&mut s, "at 660 342"), "good (rule 2 of `is_dropoff`)\n");
     assert_eq!(run(&mut s, "at 400 300"), "bad (rule 3 of `is_dropoff`)\n");
-    let d = run(&mut s, "distance_to(person) at 500 450");
+    let d = run(&mut s, "distance_to(person) at 660 342");
     assert!(d.ends_with(" m : meters\n"), "{d}");
     // The learned value of a hole is what the program uses.
     assert_eq!(run(&mut s, "?d_person at 0 0"), "2.1 m : meters\n");
-    let far = run(&mut s, "distance_to(person) > ?d_person at 500 450");
+    let far = run(&mut s, "distance_to(person) > ?d_person at 660 342");
     assert_eq!(far, "true : bool\n");
     let outside = run(&mut s, "at 960 0");
     assert!(outside.contains("outside the scene"), "{outside}");
@@ -123,7 +124,7 @@ fn definitions_replace_by_name_and_broken_ones_are_refused() {
         out, "defined concept `far_from_car`\n",
         "old warnings are not repeated"
     );
-    assert_eq!(run(&mut s, "at 500 450"), "good (rule 1 of `is_dropoff`)\n");
+    assert_eq!(run(&mut s, "at 660 342"), "good (rule 1 of `is_dropoff`)\n");
     // A new domain re-validates the scene against it.
     let out = run(&mut s, "domain { objects car terrains sidewalk }");
     assert!(out.contains("redefined the domain"), "{out}");
@@ -133,13 +134,13 @@ fn definitions_replace_by_name_and_broken_ones_are_refused() {
 fn demonstrations_learn_show_and_save() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = loaded(dir.path(), "examples/dropoff_sketch.syn");
-    let out = run(&mut s, "at 500 450");
+    let out = run(&mut s, "at 660 342");
     assert!(out.contains("E0801"), "unfilled holes cannot run: {out}");
     let out = run(&mut s, "explain demos");
     assert!(out.contains("no demonstrations"), "{out}");
     for (demo, n) in [
-        (":demo 500 450 good \"on the sidewalk\"", 1),
-        (":demo 700 500 good", 2),
+        (":demo 660 342 good \"on the sidewalk\"", 1),
+        (":demo 670 348 good", 2),
         (":demo 400 300 bad", 3),
         (":demo 100 350 bad", 4),
     ] {
@@ -152,7 +153,7 @@ fn demonstrations_learn_show_and_save() {
     assert!(out.contains("outside the scene"), "{out}");
     assert_eq!(s.demos().len(), 4);
     let list = run(&mut s, ":demos");
-    assert!(list.contains("repl-1: good at (500, 450)"), "{list}");
+    assert!(list.contains("repl-1: good at (660, 342)"), "{list}");
     assert!(list.contains("\"on the sidewalk\""), "{list}");
 
     let out = run(&mut s, "learn");
@@ -162,7 +163,7 @@ fn demonstrations_learn_show_and_save() {
     );
     assert!(s.text().contains("learned from \"repl\""), "{}", s.text());
     assert!(!s.compiled().has_errors());
-    assert_eq!(run(&mut s, "at 500 450"), "good (rule 2 of `is_dropoff`)\n");
+    assert_eq!(run(&mut s, "at 660 342"), "good (rule 2 of `is_dropoff`)\n");
     assert_eq!(run(&mut s, "at 100 350"), "bad (rule 3 of `is_dropoff`)\n");
     let why = run(&mut s, "explain 100 350");
     assert!(why.starts_with("(100, 350) is bad:\n"), "{why}");
@@ -212,7 +213,7 @@ fn demonstrations_learn_show_and_save() {
 fn a_cancelled_learn_keeps_the_previous_program() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = loaded(dir.path(), "examples/dropoff_sketch.syn");
-    run(&mut s, ":demo 500 450 good");
+    run(&mut s, ":demo 660 342 good");
     run(&mut s, ":demo 400 300 bad");
     let before = s.text().to_string();
     let cancel = AtomicBool::new(false);
@@ -245,7 +246,7 @@ fn a_cancelled_learn_keeps_the_previous_program() {
 fn every_long_command_is_interrupted_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = loaded(dir.path(), "examples/dropoff.syn");
-    run(&mut s, ":demo 500 450 good");
+    run(&mut s, ":demo 660 342 good");
     run(&mut s, ":demo 400 300 bad");
     let demos = dir.path().join("d.toml");
     run(&mut s, &format!(":demos save {}", demos.display()));
@@ -280,13 +281,13 @@ fn every_long_command_is_interrupted_and_changes_nothing() {
         ),
         (":ask".into(), "nothing was asked; the program is unchanged"),
         (":show".into(), "no overlay was made"),
-        ("at 500 450".into(), "the value was not computed"),
+        ("at 660 342".into(), "the value was not computed"),
         (
-            "distance_to(car) at 500 450".into(),
+            "distance_to(car) at 660 342".into(),
             "the value was not computed",
         ),
         (":type slope".into(), "the expression was not checked"),
-        ("explain 500 450".into(), "no explanation was made"),
+        ("explain 660 342".into(), "no explanation was made"),
         ("explain demos".into(), "no explanation was made"),
     ];
     let text = s.text().to_string();
@@ -307,8 +308,8 @@ fn every_long_command_is_interrupted_and_changes_nothing() {
     }
     assert!(!dir.path().join("overlay-1.png").exists());
     // Everything still works, on the same program and scene.
-    assert_eq!(run(&mut s, "at 500 450"), "good (rule 2 of `is_dropoff`)\n");
-    assert_eq!(run(&mut s, "terrain at 500 450"), "sidewalk : terrain\n");
+    assert_eq!(run(&mut s, "at 660 342"), "good (rule 2 of `is_dropoff`)\n");
+    assert_eq!(run(&mut s, "terrain at 660 342"), "sidewalk : terrain\n");
     let out = run(&mut s, ":show");
     assert!(out.contains("overlay-1.png"), "{out}");
 }

@@ -71,7 +71,7 @@ fn a_whole_session_learns_shows_and_saves() {
     assert!(dir.path().join("out/overlay-1.png").exists());
     // History persists across sessions.
     let history = std::fs::read_to_string(dir.path().join("synapse/history")).unwrap();
-    assert!(history.contains(":demo 700 500 good"), "{history}");
+    assert!(history.contains(":demo 670 348 good"), "{history}");
 }
 
 #[test]

@@ -45,7 +45,8 @@ fn in_the_way_follows_the_paper_definition() {
     let scene = ground_scene(|x, _| x < 60, vec![]);
     let way = scene.feature(&FeatureKey::InTheWay).unwrap();
     let cam = *scene.camera();
-    // Reference: the predicate_library's is_in_the_way, point by point.
+    // Reference: the predicate_library's is_in_the_way, point by point, except at the
+    // border: a point off the image reads the nearest pixel in it.
     let reference = |x: u32, y: u32| -> f32 {
         let Some([gx, gy]) = scene.ground_point(x, y) else {
             return 0.0;
@@ -54,12 +55,9 @@ fn in_the_way_follows_the_paper_definition() {
         let ok = [[d, 0.0], [-d, 0.0], [0.0, d], [0.0, -d]].iter().all(|o| {
             match cam.project([gx + o[0], gy + o[1], 0.0]) {
                 Some([u, v, _]) => {
-                    let (u, v) = (u.round(), v.round());
-                    u >= 0.0
-                        && v >= 0.0
-                        && u < W as f32
-                        && v < H as f32
-                        && scene.terrain_map()[(v as u32 * W + u as u32) as usize] == 1
+                    let u = u.round().clamp(0.0, W as f32 - 1.0);
+                    let v = v.round().clamp(0.0, H as f32 - 1.0);
+                    scene.terrain_map()[(v as u32 * W + u as u32) as usize] == 1
                 }
                 None => false,
             }
@@ -80,10 +78,17 @@ fn in_the_way_follows_the_paper_definition() {
     assert!(ones > 1000, "a wide sidewalk has room: {ones} pixels");
     // Middle of the sidewalk: free all around.
     assert_eq!(at(&way, 140, 80), 1.0);
-    // On the grass, right next to it, and at the image's bottom edge (1 m back is off-image).
+    // On the grass and right next to it.
     assert_eq!(at(&way, 30, 80), 0.0);
     assert_eq!(at(&way, 62, 80), 0.0);
-    assert_eq!(at(&way, 140, 149), 0.0);
+    // At the image's bottom edge (1 m nearer is below the image) the sidewalk is in the way
+    // as it is a few rows up, where the grass is more than 1 m to the side.
+    assert_eq!(at(&way, 170, 149), 1.0);
+    for x in 150..190 {
+        for y in H - 4..H {
+            assert_eq!(at(&way, x, y), at(&way, x, H - 12), "pixel ({x},{y})");
+        }
+    }
 }
 
 #[test]

@@ -21,8 +21,11 @@
 //!   `is_in_front_of(o, α)` is `frontal_distance(o) ≤ α`: the object extended by α toward
 //!   the camera.
 //! - `in_the_way`: 1 when the four ground points [`IN_THE_WAY_OFFSET_M`] away along ±X and
-//!   ±Y all project into the image onto traversable pixels (a traversable terrain and no
-//!   object), else 0; the paper's `is_in_the_way`.
+//!   ±Y all fall on traversable pixels (a traversable terrain and no object), else 0; the
+//!   paper's `is_in_the_way`. A point that projects outside the image is read at the
+//!   nearest pixel inside it: the ground just below the image is the ground the bottom row
+//!   shows (the paper counted it as blocked, so the whole near edge of a sidewalk read "not
+//!   in the way" and was labelled safe, while the same sidewalk a metre on was not).
 //! - `terrain_mark`: the terrain-mark id (0 without a mark map).
 //! - `within_parking_lines`: 1 when the ground point lies between two parking-line points
 //!   at most [`PARKING_BAY_MAX_WIDTH_M`] apart, along the ground's Y axis or its X axis.
@@ -360,9 +363,9 @@ struct Row<'a> {
 }
 
 impl Row<'_> {
-    /// Each pixel's neighbour at camera-frame `offset`: its pixel index, or `w · h` (the
-    /// `false` entry) when it falls off the image or behind the camera, or the pixel has
-    /// no ground point. `SMALL`: the image has fewer than 2²⁴ pixels, so the index is
+    /// Each pixel's neighbour at camera-frame `offset`: its pixel index (the nearest pixel
+    /// inside the image when it projects outside), or `w · h` (the `false` entry) when it
+    /// lies behind the camera or the pixel has no ground point. `SMALL`: the image has fewer than 2²⁴ pixels, so the index is
     /// exact in `f32` (four lanes); otherwise it is formed in `f64`. Either way there is
     /// no 32-bit integer multiply, which SSE2 lacks, so the loop vectorises.
     #[inline(always)]
@@ -377,12 +380,12 @@ impl Row<'_> {
             // Nearest pixel: +0.5 then truncate (`round` is a libm call on baseline x86-64).
             let u = k.fx * (t * ax + ox) * inv + k.cx + 0.5;
             let v = k.fy * (t * self.b + oy) * inv + k.cy + 0.5;
-            let inside =
-                (cell != NO_CELL) & (z > 1e-4) & (u >= 0.0) & (v >= 0.0) & (u < wf) & (v < hf);
+            // Off the image counts as the nearest pixel in it (see the module docs).
+            let inside = (cell != NO_CELL) & (z > 1e-4);
             // Clamped first (`max` also maps NaN to 0), so the conversions need no
             // saturation.
             let (uc, vc) = (u.max(0.0).min(wf - 1.0), v.max(0.0).min(hf - 1.0));
-            // SAFETY: `uc` and `vc` are finite and within `0..w` and `0..h`, so the index
+            // SAFETY: `uc` and `vc` are within `0..w` and `0..h` (NaN became 0), so the index
             // is below `w · h ≤ MAX_PIXELS < 2³¹` (and below 2²⁴, exact in `f32`, if SMALL).
             let at: i32 = unsafe {
                 let (ui, vi): (i32, i32) = (uc.to_int_unchecked(), vc.to_int_unchecked());
