@@ -941,9 +941,7 @@ pub fn explain_demos_cancellable(
 ) -> Result<DemosExplanation, Diagnostic> {
     // One time limit for the whole search for conflicts, as for learning.
     let started = std::time::Instant::now();
-    let deadline = started
-        .checked_add(limits.time)
-        .unwrap_or_else(|| started + std::time::Duration::from_secs(7 * 24 * 3600));
+    let deadline = solve::deadline_after(started, limits.time);
     let mut cut = false;
     let lowered = lower(program, pref)?;
     let residuals = build_residuals(program, &lowered, demos, scenes, &LearnOptions::default())?;

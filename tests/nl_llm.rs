@@ -264,22 +264,28 @@ fn configuration_from_environment_and_toml() {
     );
 }
 
-#[test]
-fn an_endless_answer_stops_at_the_size_limit() {
-    let url = hostile(
-        "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\n\r\n",
-        endless,
-    );
+/// Parses with the endpoint at `url`, expects the size-limit error, and returns how long
+/// it took.
+fn refused_as_too_large(url: &str) -> Duration {
     let started = Instant::now();
-    let err = parser(&url)
+    let err = parser(url)
         .parse(SENTENCE, &contingency_vocabulary(), None)
         .unwrap_err();
     assert!(
         matches!(&err, NlError::Transport(m) if m.contains("larger than 16 MiB")),
         "{err:?}"
     );
-    // Not a hang: the cap is reached in well under the generous bound below.
-    assert!(started.elapsed() < Duration::from_secs(30));
+    started.elapsed()
+}
+
+#[test]
+fn an_endless_answer_stops_at_the_size_limit() {
+    let url = hostile(
+        "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\n\r\n",
+        endless,
+    );
+    // Not a hang: the cap is reached in well under the generous bound.
+    assert!(refused_as_too_large(&url) < Duration::from_secs(30));
 }
 
 #[test]
@@ -288,16 +294,8 @@ fn a_declared_answer_over_the_size_limit_is_refused_unread() {
         "HTTP/1.1 200 OK\r\nContent-Length: 100000000000\r\n\r\n",
         drip,
     );
-    let started = Instant::now();
-    let err = parser(&url)
-        .parse(SENTENCE, &contingency_vocabulary(), None)
-        .unwrap_err();
-    assert!(
-        matches!(&err, NlError::Transport(m) if m.contains("larger than 16 MiB")),
-        "{err:?}"
-    );
     // Before the 10 s timeout: the header alone says it.
-    assert!(started.elapsed() < Duration::from_secs(9));
+    assert!(refused_as_too_large(&url) < Duration::from_secs(9));
 }
 
 #[test]

@@ -100,10 +100,8 @@ impl Default for LearnOptions {
 impl LearnOptions {
     /// The deadline of learning that starts now.
     fn deadline_from(&self, now: Instant) -> Instant {
-        self.deadline.unwrap_or_else(|| {
-            now.checked_add(self.limits.time)
-                .unwrap_or(now + std::time::Duration::from_secs(7 * 24 * 3600))
-        })
+        self.deadline
+            .unwrap_or_else(|| solve::deadline_after(now, self.limits.time))
     }
 }
 

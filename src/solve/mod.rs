@@ -172,9 +172,7 @@ pub fn feasible(
     hard: Vec<Formula>,
     limits: &Limits,
 ) -> Result<Option<bool>, SolveError> {
-    let deadline = Instant::now()
-        .checked_add(limits.time)
-        .unwrap_or_else(|| Instant::now() + std::time::Duration::from_secs(MAX_FEASIBLE_SECS));
+    let deadline = deadline_after(Instant::now(), limits.time);
     let problem = Problem {
         holes: holes.to_vec(),
         soft: Vec::new(),
@@ -204,8 +202,14 @@ pub fn feasible(
     }
 }
 
-/// The longest a [`feasible`] question runs when its limit is too large for a deadline.
-const MAX_FEASIBLE_SECS: u64 = 7 * 24 * 3600;
+/// `start + limit`, or a week after `start` when that is not representable (the longest
+/// time limit the command line accepts is a week).
+pub fn deadline_after(start: Instant, limit: std::time::Duration) -> Instant {
+    const WEEK: std::time::Duration = std::time::Duration::from_secs(7 * 24 * 3600);
+    start
+        .checked_add(limit)
+        .unwrap_or_else(|| start + limit.min(WEEK))
+}
 
 /// Whether the exact solver handles `problem` (every atom mentions at most one hole).
 pub fn exact_supports(problem: &Problem) -> bool {
